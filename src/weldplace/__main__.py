@@ -1,0 +1,3 @@
+from weldplace.cli.main import main
+
+main()

@@ -1,0 +1,167 @@
+"""Analytic inverse kinematics of ortho-parallel robots with a spherical wrist.
+
+Supported family (the paper's robot and most heavy industrial arms), in modified DH:
+``alpha = (0, 90, 0, 90, -90, 90)°``, ``a0 = a4 = a5 = 0``, ``d2 = d3 = d5 = 0``;
+``d1, a1, a2, a3, d4, d6``, the joint offsets and the tool are free. Frames 4, 5, 6 share
+the wrist centre, so position and orientation decouple (SPEC §2):
+
+* shoulder: ``theta1 = atan2(w_y, w_x)`` ("front") or that + 180° ("back");
+* elbow: planar two-link problem (``a2`` and ``L3 = hypot(a3, d4)``) in the arm plane;
+  "up" means the elbow lies above the line from joint 2 to the wrist centre;
+* wrist: ``Rx(90°)ᵀ · R03ᵀ · R6 = Rz(theta4) · Ry(theta5) · Rz(theta6)``;
+  "noflip" has ``theta5 ≥ 0``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from weldplace.errors import UnsupportedRobotError
+from weldplace.geometry import inv_pose, rotx, rotz, wrap_angle
+from weldplace.robot.model import Robot
+
+SHOULDERS = ("front", "back")
+ELBOWS = ("up", "down")
+WRISTS = ("noflip", "flip")
+#: The 8 configurations, index ``4·shoulder + 2·elbow + wrist``.
+CONFIGURATIONS = tuple(f"{s}/{e}/{w}" for s in SHOULDERS for e in ELBOWS for w in WRISTS)
+DEFAULT_CONFIGURATION = "front/up/noflip"
+
+_ALPHA_FAMILY = np.deg2rad([0.0, 90.0, 0.0, 90.0, -90.0, 90.0])
+_TOL = 1e-9
+_SINGULAR = 1e-12
+
+
+@dataclass(frozen=True)
+class IKSolution:
+    """All eight analytic IK solutions of a batch of TCP poses.
+
+    Attributes
+    ----------
+    q : (..., 8, 6) [rad]
+        Joint angles, each in (−π, π]; NaN where unreachable.
+    reachable : (..., 8) bool
+        The pose lies in the workspace of that configuration.
+    within_limits : (..., 8) bool
+        Reachable and every joint, or one more turn of it (±2π), inside its limits.
+    """
+
+    q: np.ndarray
+    reachable: np.ndarray
+    within_limits: np.ndarray
+    names: tuple[str, ...] = CONFIGURATIONS
+
+    @property
+    def valid(self) -> np.ndarray:
+        """``(..., 8)`` reachable and within limits."""
+        return self.within_limits
+
+
+def configuration_index(name: str) -> int:
+    """Index of a configuration name such as ``"front/up/noflip"``."""
+    try:
+        return CONFIGURATIONS.index(name)
+    except ValueError:
+        raise ValueError(
+            f"unknown configuration {name!r}; choose one of {', '.join(CONFIGURATIONS)}"
+        ) from None
+
+
+def check_ik_family(robot: Robot) -> None:
+    """Raise `UnsupportedRobotError` unless the analytic IK solves this robot exactly."""
+    problems = []
+    if not np.allclose(robot.alpha, _ALPHA_FAMILY, atol=_TOL):
+        problems.append(
+            f"twists alpha = {np.round(np.rad2deg(robot.alpha), 6).tolist()}°, "
+            "need (0, 90, 0, 90, -90, 90)°"
+        )
+    for label, value in (
+        ("a of joint 1 (a0)", robot.a[0]),
+        ("a of joint 5 (a4)", robot.a[4]),
+        ("a of joint 6 (a5)", robot.a[5]),
+        ("d of joint 2", robot.d[1]),
+        ("d of joint 3", robot.d[2]),
+        ("d of joint 5", robot.d[4]),
+    ):
+        if abs(value) > _TOL:
+            problems.append(f"{label} = {value} m, need 0")
+    if robot.a[2] <= 0.0 or np.hypot(robot.a[3], robot.d[3]) <= 0.0:
+        problems.append("upper arm a2 and forearm hypot(a3, d4) must be > 0")
+    if problems:
+        raise UnsupportedRobotError(
+            f"robot {robot.name!r} ({robot.source}) is not an ortho-parallel arm with a "
+            "spherical wrist, which the analytic IK needs: " + "; ".join(problems)
+        )
+
+
+def wrist_centre(robot: Robot, T: np.ndarray) -> np.ndarray:
+    """Wrist centre ``(..., 3)`` [m] of TCP poses ``T : (..., 4, 4)``."""
+    T6 = np.asarray(T, dtype=float) @ inv_pose(robot.tool)
+    return T6[..., :3, 3] - robot.d[5] * T6[..., :3, 2]
+
+
+def within_limits(q: np.ndarray, qlim: np.ndarray) -> np.ndarray:
+    """True where every joint of ``q : (..., 6)``, or ``q ± 2π``, lies inside ``qlim``."""
+    lo, hi = qlim[:, 0] - _TOL, qlim[:, 1] + _TOL
+    ok = np.zeros(q.shape, dtype=bool)
+    for k in (-1.0, 0.0, 1.0):
+        qk = q + 2.0 * np.pi * k
+        ok |= (qk >= lo) & (qk <= hi)
+    return np.all(ok, axis=-1)
+
+
+def ikine_a(robot: Robot, T: np.ndarray) -> IKSolution:
+    """All eight analytic IK solutions of TCP poses ``T : (..., 4, 4)`` [m].
+
+    Returns an `IKSolution` whose configuration axis follows `CONFIGURATIONS`.
+    """
+    check_ik_family(robot)
+    T = np.asarray(T, dtype=float)
+    batch = T.shape[:-2]
+    R6 = (T @ inv_pose(robot.tool))[..., :3, :3]
+    w = wrist_centre(robot, T)
+    d1, a1, a2, a3, d4 = robot.d[0], robot.a[1], robot.a[2], robot.a[3], robot.d[3]
+    L3 = np.hypot(a3, d4)
+    psi = np.arctan2(-d4, a3)
+    off = robot.offset
+
+    q = np.full((*batch, 8, 6), np.nan)
+    reachable = np.zeros((*batch, 8), dtype=bool)
+    for s in range(2):
+        th1 = np.arctan2(w[..., 1], w[..., 0]) + np.pi * s
+        r = np.cos(th1) * w[..., 0] + np.sin(th1) * w[..., 1]
+        dr, dh = r - a1, w[..., 2] - d1
+        cb = (dr**2 + dh**2 - a2**2 - L3**2) / (2.0 * a2 * L3)
+        ok = np.abs(cb) <= 1.0 + _TOL
+        acb = np.arccos(np.clip(cb, -1.0, 1.0))
+        sgn = np.where(dr >= 0.0, 1.0, -1.0)
+        for e in range(2):
+            # sin(beta) of sign -sgn(dr) puts the elbow above the shoulder-wrist line
+            beta = -sgn * acb if e == 0 else sgn * acb
+            th2 = np.arctan2(dh, dr) - np.arctan2(L3 * np.sin(beta), a2 + L3 * np.cos(beta))
+            th3 = beta - psi
+            R03 = rotz(th1) @ rotx(np.pi / 2) @ rotz(th2 + th3)
+            M = np.swapaxes(rotx(np.pi / 2), -1, -2) @ np.swapaxes(R03, -1, -2) @ R6
+            for wflip, (th4, th5, th6) in enumerate(_zyz(M)):
+                k = 4 * s + 2 * e + wflip
+                th = np.stack([th1, th2, th3, th4, th5, th6], axis=-1)
+                q[..., k, :] = np.where(ok[..., None], wrap_angle(th - off), np.nan)
+                reachable[..., k] = ok
+    lim = reachable & within_limits(np.nan_to_num(q), robot.qlim)
+    return IKSolution(q=q, reachable=reachable, within_limits=lim)
+
+
+def _zyz(M: np.ndarray):
+    """Both Z-Y-Z Euler solutions ``(a, b, c)`` of ``M = Rz(a)·Ry(b)·Rz(c)``; b ≥ 0 first.
+
+    ``c`` comes from ``Rz(−a)·M = Ry(b)·Rz(c)``, which stays well conditioned as b → 0
+    (there a alone is ill-defined, but a + c is exact).
+    """
+    sb = np.hypot(M[..., 0, 2], M[..., 1, 2])
+    b = np.arctan2(sb, M[..., 2, 2])
+    a = np.where(sb < _SINGULAR, 0.0, np.arctan2(M[..., 1, 2], M[..., 0, 2]))
+    ca, sa = np.cos(a), np.sin(a)
+    c = np.arctan2(ca * M[..., 1, 0] - sa * M[..., 0, 0], ca * M[..., 1, 1] - sa * M[..., 0, 1])
+    return (a, b, c), (a + np.pi, -b, c + np.pi)

@@ -1,0 +1,128 @@
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from tests.helpers import random_q, rotation_error
+from weldplace.errors import UnsupportedRobotError
+from weldplace.geometry import wrap_angle
+from weldplace.robot.ik import CONFIGURATIONS, configuration_index, ikine_a, wrist_centre
+from weldplace.robot.kinematics import fkine, fkine_all
+
+
+def _roundtrip_errors(robot, T, sol):
+    """Position [m] and rotation [rad] errors of fk(ik(T)) on every reachable branch."""
+    Tk = fkine(robot, np.nan_to_num(sol.q))
+    pos = np.linalg.norm(Tk[..., :3, 3] - T[:, None, :3, 3], axis=-1)
+    rot = rotation_error(
+        Tk[..., :3, :3], np.broadcast_to(T[:, None, :3, :3], Tk[..., :3, :3].shape)
+    )
+    return np.where(sol.reachable, pos, 0.0), np.where(sol.reachable, rot, 0.0)
+
+
+def test_roundtrip_all_branches_1000_poses(robot):
+    q = random_q(robot, 1000, seed=10)
+    T = fkine(robot, q)
+    sol = ikine_a(robot, T)
+    assert sol.q.shape == (1000, 8, 6)
+    # The shoulder that made the pose gives 4 solutions (elbow x wrist); the other
+    # shoulder gives 4 more only when the wrist is also in reach from behind.
+    assert set(np.unique(sol.reachable.sum(axis=1))) <= {4, 8}
+    np.testing.assert_array_equal(sol.reachable[:, 0::2], sol.reachable[:, 1::2])
+    assert sol.reachable.all(axis=1).mean() > 0.3  # all 8 branches are exercised
+    pos, rot = _roundtrip_errors(robot, T, sol)
+    assert pos.max() < 1e-9
+    assert rot.max() < 1e-9
+    # the configuration that made the pose is among the solutions
+    diff = np.abs(wrap_angle(sol.q - q[:, None, :]))
+    assert np.all(np.nanmin(np.max(diff, axis=-1), axis=-1) < 1e-7)
+    # and it is marked within limits
+    match = np.nanargmin(np.max(diff, axis=-1), axis=-1)
+    assert np.all(sol.within_limits[np.arange(1000), match])
+
+
+def test_branch_names_are_geometric(robot):
+    q = random_q(robot, 400, seed=11)
+    T = fkine(robot, q)
+    sol = ikine_a(robot, T)
+    w = wrist_centre(robot, T)
+    for k, name in enumerate(CONFIGURATIONS):
+        shoulder, elbow, wrist = name.split("/")
+        ok = sol.reachable[:, k]
+        frames = fkine_all(robot, sol.q[ok, k])
+        x1 = frames[:, 0, :3, 0]
+        in_front = np.einsum("ij,ij->i", w[ok], x1) > 0
+        assert np.all(in_front == (shoulder == "front")), name
+        j2, el, wc = frames[:, 1, :3, 3], frames[:, 2, :3, 3], frames[:, 3, :3, 3]
+        np.testing.assert_allclose(wc, w[ok], atol=1e-9)
+        # elbow above the line j2 -> w: compare its height with the line's at the same
+        # horizontal position (the arm plane is vertical)
+        h_el, h_j2, h_wc = (np.einsum("ij,ij->i", v[:, :2], x1[:, :2]) for v in (el, j2, wc))
+        t = (h_el - h_j2) / (h_wc - h_j2)
+        line_z = j2[:, 2] + t * (wc[:, 2] - j2[:, 2])
+        above = el[:, 2] > line_z
+        steep = np.abs(h_wc - h_j2) > 1e-3
+        assert np.all(above[steep] == (elbow == "up")), name
+        th5 = sol.q[ok, k, 4] + robot.offset[4]
+        assert np.all((th5 >= 0) == (wrist == "noflip")), name
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.floats(-1.0, 1.0), min_size=6, max_size=6))
+def test_roundtrip_property(robot, u):
+    lo, hi = robot.qlim[:, 0], robot.qlim[:, 1]
+    q = lo + (hi - lo) * (np.array(u) + 1.0) / 2.0
+    T = fkine(robot, q)[None]
+    sol = ikine_a(robot, T)
+    pos, rot = _roundtrip_errors(robot, T, sol)
+    assert pos.max() < 1e-9 and rot.max() < 1e-9
+    assert sol.reachable.any()
+
+
+def test_unreachable_pose_is_nan(robot):
+    T = np.eye(4)
+    T[:3, 3] = [10.0, 0.0, 1.0]
+    sol = ikine_a(robot, T)
+    assert not sol.reachable.any() and not sol.within_limits.any()
+    assert np.isnan(sol.q).all()
+
+
+def test_wrist_joints_take_one_more_turn(robot):
+    # q4 = 200° is represented as -160° and is within the ±360° limits
+    q = np.array([0.1, 0.2, -0.3, np.deg2rad(200.0), 0.5, np.deg2rad(-250.0)])
+    sol = ikine_a(robot, fkine(robot, q)[None])
+    k = np.nanargmin(np.max(np.abs(wrap_angle(sol.q[0] - q)), axis=-1))
+    assert sol.within_limits[0, k]
+    assert np.all(np.abs(sol.q[0, k]) <= np.pi)
+
+
+def test_joint_limits_mark_branches(robot):
+    q = np.array([0.0, np.deg2rad(80.0), np.deg2rad(60.0), 0.0, 0.3, 0.0])
+    sol = ikine_a(robot, fkine(robot, q)[None])
+    assert sol.within_limits[0].sum() < sol.reachable[0].sum()
+    for k in np.flatnonzero(sol.within_limits[0]):
+        qk = sol.q[0, k]
+        assert np.all(qk[:3] >= robot.qlim[:3, 0] - 1e-9) and np.all(
+            qk[:3] <= robot.qlim[:3, 1] + 1e-9
+        )
+
+
+def test_configuration_index():
+    assert configuration_index("front/up/noflip") == 0
+    assert configuration_index("back/down/flip") == 7
+    with pytest.raises(ValueError, match="front/up/noflip"):
+        configuration_index("sideways")
+
+
+@pytest.mark.parametrize(
+    "field, index, value",
+    [("alpha", 2, 0.3), ("d", 1, 0.2), ("a", 4, 0.1), ("d", 4, 0.05)],
+)
+def test_unsupported_geometry_raises(robot, field, index, value):
+    arr = np.array(getattr(robot, field))
+    arr[index] = value
+    from dataclasses import replace
+
+    bad = replace(robot, **{field: arr})
+    with pytest.raises(UnsupportedRobotError, match="spherical wrist"):
+        ikine_a(bad, np.eye(4))
