@@ -30,8 +30,10 @@ def cli() -> None:
 
 def _register() -> None:
     from weldplace.cli.directions import directions
+    from weldplace.cli.evaluate import evaluate
 
     cli.add_command(directions)
+    cli.add_command(evaluate)
 
 
 _register()

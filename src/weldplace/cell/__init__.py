@@ -1,0 +1,1 @@
+"""The cell around the robot and the placement of the workpiece in it."""

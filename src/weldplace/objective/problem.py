@@ -1,0 +1,174 @@
+"""The placement problem: robot + seam + force + cell → S_P, feasibility, Deb's ranking."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from weldplace.cell.cell import DEFAULT_CELL, Cell
+from weldplace.cell.placement import PAPER_BOUNDS, Bounds, placement_pose
+from weldplace.errors import InputError
+from weldplace.objective import kernel
+from weldplace.robot.ik import (
+    CONFIGURATIONS,
+    DEFAULT_CONFIGURATION,
+    check_ik_family,
+    configuration_index,
+)
+from weldplace.robot.model import Robot
+from weldplace.seams.seam import Seam
+from weldplace.stability.indices import PAPER_FORCE, WeldForce
+
+AUTO = "auto"
+#: Violation per metre of cell intrusion: 1 cm weighs as much as one failing seam point.
+CELL_WEIGHT = 100.0
+#: Cell intrusion below this [m] counts as none (round-off).
+CELL_TOL = 1e-12
+#: Largest joint change between neighbouring seam points before it counts as a jump.
+DEFAULT_MAX_STEP_DEG = 30.0
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """A batch of ``m`` placements on a seam of ``n`` points.
+
+    Summaries are ``(m,)``; per-point arrays ``(m, n, ...)`` belong to the configuration
+    kept for each placement.
+    """
+
+    S_P: np.ndarray  #: Σ S_i (Eq. 21); meaningful where feasible
+    feasible: np.ndarray  #: bool
+    ik_violations: np.ndarray  #: seam points failing IK, joint limits or continuity
+    cell_violation: np.ndarray  #: intrusion into floor or keep-out cylinder [m]
+    violation: np.ndarray  #: graded violation used by Deb's rules (0 where feasible)
+    configuration: np.ndarray  #: index into `CONFIGURATIONS` of the kept configuration
+    min_theta5_deg: np.ndarray  #: wrist-singularity margin min |theta5| [°]
+    q: np.ndarray  #: (m, n, 6) joint angles, followed along the seam [rad]
+    L_e: np.ndarray  #: (m, n) [N/µm]
+    L_a2: np.ndarray  #: (m, n) [m]
+    L_a3: np.ndarray  #: (m, n) [m]
+    S: np.ndarray  #: (m, n)
+    point_ok: np.ndarray  #: (m, n) bool: reachable, within limits, no jump
+
+    @property
+    def fitness(self) -> np.ndarray:
+        """Deb's rules as one scalar to minimise: ``−S_P`` if feasible, else ``1 + violation``.
+
+        Any feasible placement (≤ 0) beats any infeasible one (> 1); infeasible ones
+        compare by violation.
+        """
+        return np.where(self.feasible, -self.S_P, 1.0 + self.violation)
+
+    def configuration_names(self) -> list[str]:
+        return [CONFIGURATIONS[k] for k in self.configuration]
+
+
+@dataclass(frozen=True, eq=False)
+class Problem:
+    """Where to put ``seam`` in front of ``robot``: maximise S_P subject to feasibility.
+
+    ``configuration`` is one of `CONFIGURATIONS` or ``"auto"`` (best feasible of all 8).
+    """
+
+    robot: Robot
+    seam: Seam
+    force: WeldForce = PAPER_FORCE
+    cell: Cell = DEFAULT_CELL
+    configuration: str = DEFAULT_CONFIGURATION
+    bounds: Bounds = PAPER_BOUNDS
+    max_step_deg: float = DEFAULT_MAX_STEP_DEG
+    _args: tuple = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        check_ik_family(self.robot)
+        if self.configuration == AUTO:
+            configs = np.arange(8, dtype=np.int64)
+        else:
+            configs = np.array([configuration_index(self.configuration)], dtype=np.int64)
+        if not self.max_step_deg > 0:
+            raise InputError(f"max_step_deg must be > 0, got {self.max_step_deg}")
+        r = self.robot
+        L3 = math.hypot(r.a[3], r.d[3])
+        geo = np.array(
+            [
+                r.d[0],
+                r.a[1],
+                r.a[2],
+                r.a[3],
+                r.d[3],
+                r.d[5],
+                L3,
+                math.atan2(-r.d[3], r.a[3]),
+                r.a[3] / L3,
+                -r.d[3] / L3,
+            ]
+        )
+        poses = self.seam.poses
+        box = self.seam.fixture if self.seam.fixture is not None else np.zeros((2, 3))
+        args = (
+            np.ascontiguousarray(poses[:, :3, :3]),
+            np.ascontiguousarray(poses[:, :3, 3]),
+            geo,
+            np.array(r.offset),
+            1.0 / np.array(r.stiffness),
+            np.array(r.qlim[:, 0]),
+            np.array(r.qlim[:, 1]),
+            np.ascontiguousarray(r.tool[:3, :3]),
+            np.array(r.tool[:3, 3]),
+            self.force.tool_vector,
+            configs,
+            math.radians(self.max_step_deg),
+            self.cell.enabled,
+            np.array(box, dtype=float),
+            self.seam.fixture is not None,
+            float(self.cell.keepout_radius),
+            float(self.cell.keepout_height),
+        )
+        object.__setattr__(self, "_args", args)
+
+    @property
+    def n_points(self) -> int:
+        return self.seam.n
+
+    def evaluate(self, P: np.ndarray) -> Evaluation:
+        """Evaluate placements ``P : (m, 6)`` or ``(6,)`` [m, m, m, °, °, °]."""
+        P = np.atleast_2d(np.asarray(P, dtype=float))
+        if P.ndim != 2 or P.shape[1] != 6:
+            raise InputError(f"placements must have shape (m, 6), got {P.shape}")
+        if not np.all(np.isfinite(P)):
+            raise InputError("placements must be finite numbers")
+        m, n = len(P), self.seam.n
+        Tw = np.ascontiguousarray(placement_pose(P))
+        S_P, exc, cellv, th5 = (np.empty(m) for _ in range(4))
+        n_fail, chosen = np.empty(m, np.int64), np.empty(m, np.int64)
+        q, ind = np.empty((m, n, 6)), np.empty((m, n, 5))
+        ok, fail = np.empty((m, n), np.bool_), np.empty((m, n), np.bool_)
+        kernel.evaluate_batch(
+            Tw, *self._args, S_P, n_fail, exc, cellv, th5, chosen, q, ind, ok, fail
+        )
+        cell_bad = cellv > CELL_TOL
+        feasible = (n_fail == 0) & ~cell_bad
+        violation = np.where(
+            feasible, 0.0, n_fail + exc + CELL_WEIGHT * np.where(cell_bad, cellv, 0.0)
+        )
+        return Evaluation(
+            S_P=S_P,
+            feasible=feasible,
+            ik_violations=n_fail,
+            cell_violation=cellv,
+            violation=violation,
+            configuration=chosen,
+            min_theta5_deg=np.rad2deg(th5),
+            q=q,
+            L_e=ind[..., 0],
+            L_a2=ind[..., 1],
+            L_a3=ind[..., 2],
+            S=ind[..., 3],
+            point_ok=~fail,
+        )
+
+    def fitness(self, P: np.ndarray) -> np.ndarray:
+        """Deb's scalar to minimise for placements ``P : (m, 6)``; see `Evaluation.fitness`."""
+        return self.evaluate(P).fitness

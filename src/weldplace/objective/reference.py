@@ -1,0 +1,195 @@
+"""Plain, obviously-correct evaluation of one placement, pose by pose.
+
+Uses the numpy IK (`robot.ik.ikine_a`), forward kinematics and the textbook indices
+(`stability.indices.pose_indices`) and brute-force geometry for the cell. Slow; it exists
+so the tests can hold the compiled kernel (`objective.kernel`) to it.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from weldplace.cell.placement import placement_pose
+from weldplace.geometry import wrap_angle
+from weldplace.objective.problem import AUTO, CELL_TOL, CELL_WEIGHT, Problem
+from weldplace.robot.ik import configuration_index, ikine_a, wrist_centre
+from weldplace.stability.indices import pose_indices
+
+LIMIT_TOL = 1e-9
+
+
+@dataclass
+class ReferenceResult:
+    S_P: float
+    feasible: bool
+    ik_violations: int
+    cell_violation: float
+    violation: float
+    configuration: int
+    min_theta5_deg: float
+    q: np.ndarray  #: (n, 6) [rad], followed along the seam
+    S: np.ndarray  #: (n,)
+    point_ok: np.ndarray  #: (n,)
+
+
+def reference_evaluate(problem: Problem, P: np.ndarray) -> ReferenceResult:
+    """Evaluate one placement ``P : (6,)`` [m, °] the slow way."""
+    seam = problem.seam
+    T = placement_pose(np.asarray(P, dtype=float)) @ seam.poses
+    configs = (
+        range(8) if problem.configuration == AUTO else [configuration_index(problem.configuration)]
+    )
+    cell = cell_violation_reference(problem, P) if problem.cell.enabled else 0.0
+    best = None
+    for k in configs:
+        res = _one_configuration(problem, T, k)
+        key = (0.0, -res[0]) if res[1] == 0 else (1.0 + res[1] + res[2], 0.0)
+        if best is None or _better(key, best[0]):
+            best = (key, k, res)
+    _, k, (S_P, n_fail, excess, q, S, ok, th5) = best
+    cell_bad = cell > CELL_TOL
+    feasible = n_fail == 0 and not cell_bad
+    violation = 0.0 if feasible else n_fail + excess + (CELL_WEIGHT * cell if cell_bad else 0.0)
+    return ReferenceResult(
+        S_P=S_P,
+        feasible=feasible,
+        ik_violations=n_fail,
+        cell_violation=cell,
+        violation=violation,
+        configuration=k,
+        min_theta5_deg=th5,
+        q=q,
+        S=S,
+        point_ok=ok,
+    )
+
+
+def _better(key, best) -> bool:
+    """``key < best`` with ties within 1e-9 relative kept by the earlier configuration."""
+    t0 = 1e-9 * max(1.0, abs(best[0]))
+    if key[0] < best[0] - t0:
+        return True
+    return abs(key[0] - best[0]) <= t0 and key[1] < best[1] - 1e-9 * max(1.0, abs(best[1]))
+
+
+def _one_configuration(problem: Problem, T: np.ndarray, k: int):
+    robot = problem.robot
+    n = len(T)
+    q = np.full((n, 6), np.nan)
+    S = np.full(n, np.nan)
+    reach = np.zeros(n, dtype=bool)
+    excess = np.zeros(n)
+    theta5 = []
+    for i in range(n):
+        sol = ikine_a(robot, T[i])
+        if sol.reachable[k]:
+            reach[i] = True
+            q[i] = sol.q[k]
+            S[i] = float(pose_indices(robot, q[i], problem.force).S)
+            theta5.append(abs(wrap_angle(q[i, 4] + robot.offset[4])))
+        else:
+            excess[i] = _reach_deficit(problem, T[i], shoulder=k // 4)
+    fail = ~reach
+    _follow(q, reach, robot.qlim, math.radians(problem.max_step_deg), fail, excess)
+    S_P = float(np.sum(S[reach]))
+    th5 = math.degrees(min(theta5)) if theta5 else math.inf
+    return S_P, int(fail.sum()), float(excess[fail].sum()), q, S, ~fail, th5
+
+
+def _reach_deficit(problem: Problem, T: np.ndarray, shoulder: int) -> float:
+    """``|cos β| − 1`` of the elbow triangle: how far the wrist centre is out of reach."""
+    r = problem.robot
+    w = wrist_centre(r, T)
+    d1, a1, a2, L3 = r.d[0], r.a[1], r.a[2], math.hypot(r.a[3], r.d[3])
+    radial = math.hypot(w[0], w[1]) * (1.0 if shoulder == 0 else -1.0)
+    cb = ((radial - a1) ** 2 + (w[2] - d1) ** 2 - a2**2 - L3**2) / (2 * a2 * L3)
+    return abs(cb) - 1.0
+
+
+def _follow(q, ok, qlim, max_step, fail, excess) -> None:
+    """Unwrap each joint along the seam, shift by whole turns into the limits, flag jumps."""
+    idx = np.flatnonzero(ok)
+    if len(idx) == 0:
+        return
+    for j in range(6):
+        raw = q[idx, j]
+        steps = [
+            (raw[t] - raw[t - 1] + math.pi) % (2 * math.pi) - math.pi for t in range(1, len(raw))
+        ]
+        u = np.concatenate([[raw[0]], raw[0] + np.cumsum(steps)])
+        for t, d in enumerate(steps, start=1):
+            if abs(d) > max_step:
+                fail[idx[t]] = True
+                excess[idx[t]] += abs(d) - max_step
+        lo, hi = qlim[j]
+        shifts = [
+            kk
+            for kk in range(-3, 4)
+            if u.min() + 2 * math.pi * kk >= lo - LIMIT_TOL
+            and u.max() + 2 * math.pi * kk <= hi + LIMIT_TOL
+        ]
+        if shifts:
+            kk = min(shifts, key=lambda s: (abs(u[0] + 2 * math.pi * s), s))
+        else:
+            kk = round((0.5 * (lo + hi) - 0.5 * (u.min() + u.max())) / (2 * math.pi))
+        val = u + 2 * math.pi * kk
+        q[idx, j] = val
+        over = np.maximum(lo - val, val - hi)
+        bad = over > LIMIT_TOL
+        fail[idx[bad]] = True
+        excess[idx[bad]] += over[bad]
+
+
+def cell_violation_reference(problem: Problem, P: np.ndarray) -> float:
+    """Floor depth + keep-out depth [m], by brute force over the box ∩ slab vertices."""
+    cell, seam = problem.cell, problem.seam
+    Tw = placement_pose(np.asarray(P, dtype=float))
+    pts = seam.points @ Tw[:3, :3].T + Tw[:3, 3]
+    floor = max(0.0, float(-pts[:, 2].min()))
+    H, R = cell.keepout_height, cell.keepout_radius
+    inside = (pts[:, 2] >= 0) & (pts[:, 2] <= H)
+    cyl = max([0.0, *(R - np.hypot(pts[inside, 0], pts[inside, 1]))])
+    if seam.fixture is not None:
+        lo, hi = seam.fixture
+        corners = np.array(list(itertools.product(*zip(lo, hi, strict=True))))
+        world = corners @ Tw[:3, :3].T + Tw[:3, 3]
+        floor = max(floor, float(-world[:, 2].min()))
+        verts = [c for c in world if 0.0 <= c[2] <= H]
+        for a, b in itertools.combinations(range(8), 2):
+            if np.count_nonzero(corners[a] != corners[b]) != 1:
+                continue  # not an edge of the box
+            for z0 in (0.0, H):
+                za, zb = world[a, 2], world[b, 2]
+                if (za - z0) * (zb - z0) < 0:
+                    verts.append(world[a] + (z0 - za) / (zb - za) * (world[b] - world[a]))
+        if verts:
+            cyl = max(cyl, R - _distance_to_hull_2d(np.array(verts)[:, :2]))
+    return floor + cyl
+
+
+def _cross(u, v) -> float:
+    return float(u[0] * v[1] - u[1] * v[0])
+
+
+def _distance_to_hull_2d(Q: np.ndarray) -> float:
+    """Distance from the origin to conv(Q): 0 inside a triangle of Q, else the nearest segment."""
+    n = len(Q)
+    for a, b, c in itertools.combinations(range(n), 3):
+        d1 = _cross(Q[b] - Q[a], -Q[a])
+        d2 = _cross(Q[c] - Q[b], -Q[b])
+        d3 = _cross(Q[a] - Q[c], -Q[c])
+        area = abs(_cross(Q[b] - Q[a], Q[c] - Q[a]))
+        if area > 1e-18 and (
+            (d1 >= 0 and d2 >= 0 and d3 >= 0) or (d1 <= 0 and d2 <= 0 and d3 <= 0)
+        ):
+            return 0.0
+    best = min(float(np.hypot(*q)) for q in Q)
+    for a, b in itertools.combinations(range(n), 2):
+        e = Q[b] - Q[a]
+        t = np.clip(-(Q[a] @ e) / (e @ e), 0.0, 1.0) if e @ e > 0 else 0.0
+        best = min(best, float(np.hypot(*(Q[a] + t * e))))
+    return best

@@ -1,0 +1,88 @@
+"""Per-point report of one evaluated placement: a table in user units, written atomically."""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from weldplace.objective.problem import Evaluation, Problem
+
+POINT_COLUMNS = (
+    "point",
+    "s_mm",
+    "x_mm",
+    "y_mm",
+    "z_mm",
+    "q1_deg",
+    "q2_deg",
+    "q3_deg",
+    "q4_deg",
+    "q5_deg",
+    "q6_deg",
+    "L_e_N_per_um",
+    "L_a2_m",
+    "L_a3_m",
+    "S",
+    "ok",
+)
+
+
+def point_rows(problem: Problem, P: np.ndarray, ev: Evaluation, k: int = 0) -> list[dict]:
+    """One row per seam point of placement ``k`` of ``ev``: position in the base frame [mm],
+    arc length [mm], joint angles [°], L_e [N/µm], L_a2, L_a3 [m], S, ok."""
+    from weldplace.cell.placement import placement_pose
+
+    Tw = placement_pose(np.asarray(P, dtype=float))
+    pts = problem.seam.points @ Tw[:3, :3].T + Tw[:3, 3]
+    s = np.concatenate(
+        [[0.0], np.cumsum(np.linalg.norm(np.diff(problem.seam.points, axis=0), axis=1))]
+    )
+    rows = []
+    for i in range(problem.seam.n):
+        q = np.rad2deg(ev.q[k, i])
+        row = {"point": i + 1, "s_mm": 1e3 * s[i]}
+        row.update({f"{a}_mm": 1e3 * v for a, v in zip("xyz", pts[i], strict=True)})
+        row.update({f"q{j + 1}_deg": _num(q[j]) for j in range(6)})
+        row.update(
+            L_e_N_per_um=_num(ev.L_e[k, i]),
+            L_a2_m=_num(ev.L_a2[k, i]),
+            L_a3_m=_num(ev.L_a3[k, i]),
+            S=_num(ev.S[k, i]),
+            ok=bool(ev.point_ok[k, i]),
+        )
+        rows.append(row)
+    return rows
+
+
+def _num(v: float) -> float | None:
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+def write_csv_atomic(path: str | Path, rows: list[dict], columns=POINT_COLUMNS) -> None:
+    """Write ``rows`` to ``path`` via a temporary file, so a failure leaves nothing half-written."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", newline="", encoding="utf-8") as fh:
+            w = csv.DictWriter(fh, fieldnames=list(columns))
+            w.writeheader()
+            for row in rows:
+                w.writerow({c: "" if row[c] is None else _fmt(row[c]) for c in columns})
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _fmt(v) -> str:
+    if isinstance(v, bool):
+        return "1" if v else "0"
+    if isinstance(v, float):
+        return f"{v:.9g}"
+    return str(v)

@@ -1,0 +1,1 @@
+"""Weld seams: the seam type, built-in seams and CSV import."""
