@@ -5,8 +5,8 @@ import pytest
 from scipy.optimize import minimize
 
 from weldplace.cell.cell import Cell
+from weldplace.cell.keepout import box_axis_distance, box_corners, cell_violation
 from weldplace.cell.placement import placement_pose
-from weldplace.objective.kernel import box_axis_distance, box_corners, cell_violation
 from weldplace.objective.problem import Problem
 from weldplace.objective.reference import cell_violation_reference
 from weldplace.seams.builtin import CURVED_PANEL_FIXTURE, curved_panel

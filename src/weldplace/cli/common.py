@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import sys
+import threading
 
 import click
 
@@ -78,3 +80,21 @@ def get_robot(spec: str) -> Robot:
 
 def emit_json(obj: dict) -> None:
     sys.stdout.write(json.dumps(obj, indent=2, allow_nan=False) + "\n")
+
+
+@contextlib.contextmanager
+def compile_notice(seconds: float = 2.0):
+    """Tell the user, on stderr, why the first run on a machine pauses (numba compiles the
+    objective once, then loads it from the on-disk cache)."""
+    timer = threading.Timer(
+        seconds,
+        lambda: click.echo(
+            "compiling the objective for this machine (first run only, about 30 s)...", err=True
+        ),
+    )
+    timer.daemon = True
+    timer.start()
+    try:
+        yield
+    finally:
+        timer.cancel()

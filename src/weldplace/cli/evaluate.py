@@ -11,6 +11,7 @@ import numpy as np
 from weldplace.cell.cell import Cell
 from weldplace.cell.placement import UNITS, VARIABLES
 from weldplace.cli.common import (
+    compile_notice,
     emit_json,
     force_options,
     get_robot,
@@ -184,7 +185,8 @@ def evaluate(
         F_l,
     )
     P = np.array(placement)
-    ev = problem.evaluate(P)
+    with compile_notice():
+        ev = problem.evaluate(P)
     rows = point_rows(problem, P, ev)
     if points_file is not None:
         write_csv_atomic(points_file, rows)

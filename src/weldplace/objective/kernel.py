@@ -1,10 +1,11 @@
 """Compiled hot path: placements × seam points → IK, indices, limits, cell, S_P.
 
-One call evaluates a batch of placements in parallel (numba ``prange`` over placements),
-every seam point of each. The algebra is the same as `weldplace.robot.ik` and
-`weldplace.stability.indices` but written without matrix products or trigonometry where
-a closed form exists; `weldplace.objective.reference` holds the plain per-pose version
-and the tests tie the two together.
+One call evaluates a batch of placements, in parallel over placements (numba ``prange``)
+and SIMD-vectorised over the seam points of each. The algebra is that of
+`weldplace.robot.ik` and `weldplace.stability.indices`, rewritten without matrix products,
+without branches and without trigonometry where a closed form exists, so that LLVM can
+vectorise the point loop. `weldplace.objective.reference` holds the plain per-pose
+version; the tests tie the two together.
 
 The kernel is specialised to the analytic-IK robot family (`robot.ik.check_ik_family`).
 """
@@ -13,27 +14,29 @@ from __future__ import annotations
 
 import math
 
+import llvmlite.binding as llvm
 import numpy as np
 from numba import njit, prange
 
+from weldplace.cell.keepout import cell_violation
+
+# The point loop reads 12 seam rows and writes 12 output rows. LLVM's default limit on
+# runtime alias checks keeps such a loop scalar; raising it lets the loop vectorise
+# (about 3x faster here, see benchmarks/bench_objective.py).
+llvm.set_option("", "--vectorize-memory-check-threshold=512")
+
 TWO_PI = 2.0 * math.pi
 LIMIT_TOL = 1e-9
-# geo layout: d1, a1, a2, a3, d4, d6, L3, psi, cos psi, sin psi
+#: geo layout: d1, a1, a2, a3, d4, d6, L3, psi, cos psi, sin psi
 N_GEO = 10
-
-
-@njit(cache=True, inline="always")
-def _wrap(x):
-    """Wrap an angle within a few turns of zero into (−π, π] (no fmod: this is hot)."""
-    while x > math.pi:
-        x -= TWO_PI
-    while x <= -math.pi:
-        x += TWO_PI
-    return x
-
+#: rows of the per-point buffer: q1..q6 [rad], L_e [N/µm], L_a2, L_a3 [m], S, theta5 [rad],
+#: reach deficit (0 where reachable)
+ROW_Q, ROW_LE, ROW_S, ROW_TH5, ROW_DEFICIT = 0, 6, 9, 10, 11
+N_ROWS = 12
 
 # Cephes atan (S. L. Moshier): rational approximation after range reduction, relative
-# error ~1e-16. libm's atan2 costs ~45 ns here and the kernel needs six per seam point.
+# error ~1e-16; written with selects only so that it vectorises (libm's atan2 does not,
+# and costs ~45 ns a call here).
 _T3P8 = 2.41421356237309504880
 _MOREBITS = 6.123233995736765886130e-17
 _P0, _P1, _P2, _P3, _P4 = (
@@ -52,47 +55,44 @@ _Q0, _Q1, _Q2, _Q3, _Q4 = (
 )
 
 
-@njit(cache=True, inline="always")
-def _atan(x):
-    neg = x < 0.0
-    if neg:
-        x = -x
-    if x > _T3P8:
-        y, extra, x = 0.5 * math.pi, _MOREBITS, -1.0 / x
-    elif x <= 0.66:
-        y, extra = 0.0, 0.0
-    else:
-        y, extra, x = 0.25 * math.pi, 0.5 * _MOREBITS, (x - 1.0) / (x + 1.0)
-    z = x * x
+@njit(cache=True, inline="always", error_model="numpy")
+def fast_atan2(y, x):
+    """``atan2(y, x)`` in [−π, π] to ~1e-16 relative, branch-free (selects only)."""
+    t = y / x
+    at = abs(t)
+    big = at > _T3P8
+    mid = at > 0.66
+    xr = -1.0 / at if big else ((at - 1.0) / (at + 1.0) if mid else at)
+    y0 = 0.5 * math.pi if big else (0.25 * math.pi if mid else 0.0)
+    ex = _MOREBITS if big else (0.5 * _MOREBITS if mid else 0.0)
+    z = xr * xr
     num = (((_P0 * z + _P1) * z + _P2) * z + _P3) * z + _P4
     den = ((((z + _Q0) * z + _Q1) * z + _Q2) * z + _Q3) * z + _Q4
-    y = y + (x * (z * num / den) + x + extra)
-    return -y if neg else y
+    r = y0 + (xr * (z * num / den) + xr + ex)
+    r = -r if t < 0.0 else r
+    r = r + (math.pi if y >= 0.0 else -math.pi) if x < 0.0 else r
+    axis = 0.5 * math.pi if y > 0.0 else (-0.5 * math.pi if y < 0.0 else 0.0)
+    return axis if x == 0.0 else r
 
 
 @njit(cache=True, inline="always")
-def fast_atan2(y, x):
-    """``atan2(y, x)`` in [−π, π], to ~1e-16 relative, several times faster than libm here."""
-    if x == 0.0:
-        if y > 0.0:
-            return 0.5 * math.pi
-        if y < 0.0:
-            return -0.5 * math.pi
-        return 0.0
-    z = _atan(y / x)
-    if x < 0.0:
-        z = z + math.pi if y >= 0.0 else z - math.pi
-    return z
+def wrap(x):
+    """Wrap an angle within two turns of zero into (−π, π] (selects only)."""
+    x = x - TWO_PI if x > math.pi else x
+    x = x - TWO_PI if x > math.pi else x
+    x = x + TWO_PI if x <= -math.pi else x
+    return x + TWO_PI if x <= -math.pi else x
 
 
-@njit(cache=True, inline="always")
-def _solve_point(R, p, geo, off, invK, tool_R, tool_t, F_t, cfg, q, ind, i):
-    """IK in one configuration and the indices at one TCP pose ``(R, p)``.
+@njit(cache=True, fastmath={"contract"}, error_model="numpy")
+def solve_points(Rw, tw, S, geo, off, invK, tool_R, tool_t, F_t, cfg, out):
+    """IK in configuration ``cfg`` and the indices at every seam point of one placement.
 
-    Writes ``q[i, :6]`` [rad] and ``ind[i, :5] = L_e [N/µm], L_a2, L_a3 [m], S, theta5``.
-    Returns 0.0 if reachable, else the reach deficit ``|cos β| − 1 > 0``.
-    Scalars only: no allocation in the innermost loop.
+    ``Rw (3, 3)``, ``tw (3,)`` place the workpiece; ``S (12, n)`` holds the seam poses
+    (rotation row-major, then position). Fills ``out (12, n)`` (rows: see ``ROW_*``).
+    Unreachable points get a positive reach deficit ``|cos β| − 1`` and meaningless values.
     """
+    n = S.shape[1]
     d1, a1, a2, d6, L3, psi, cpsi, spsi = (
         geo[0],
         geo[1],
@@ -103,176 +103,230 @@ def _solve_point(R, p, geo, off, invK, tool_R, tool_t, F_t, cfg, q, ind, i):
         geo[8],
         geo[9],
     )
-    shoulder, elbow, flip = cfg // 4, (cfg // 2) % 2, cfg % 2
-    # flange rotation R6 = R · tool_Rᵀ
-    r00 = R[0, 0] * tool_R[0, 0] + R[0, 1] * tool_R[0, 1] + R[0, 2] * tool_R[0, 2]
-    r01 = R[0, 0] * tool_R[1, 0] + R[0, 1] * tool_R[1, 1] + R[0, 2] * tool_R[1, 2]
-    r02 = R[0, 0] * tool_R[2, 0] + R[0, 1] * tool_R[2, 1] + R[0, 2] * tool_R[2, 2]
-    r10 = R[1, 0] * tool_R[0, 0] + R[1, 1] * tool_R[0, 1] + R[1, 2] * tool_R[0, 2]
-    r11 = R[1, 0] * tool_R[1, 0] + R[1, 1] * tool_R[1, 1] + R[1, 2] * tool_R[1, 2]
-    r12 = R[1, 0] * tool_R[2, 0] + R[1, 1] * tool_R[2, 1] + R[1, 2] * tool_R[2, 2]
-    r20 = R[2, 0] * tool_R[0, 0] + R[2, 1] * tool_R[0, 1] + R[2, 2] * tool_R[0, 2]
-    r21 = R[2, 0] * tool_R[1, 0] + R[2, 1] * tool_R[1, 1] + R[2, 2] * tool_R[1, 2]
-    r22 = R[2, 0] * tool_R[2, 0] + R[2, 1] * tool_R[2, 1] + R[2, 2] * tool_R[2, 2]
+    ssh = -1.0 if cfg // 4 == 1 else 1.0
+    selb = -1.0 if (cfg // 2) % 2 == 0 else 1.0
+    flip = cfg % 2
+    sfl = -1.0 if flip == 1 else 1.0
+    pfl = math.pi if flip == 1 else 0.0
+    w00, w01, w02, w10, w11, w12, w20, w21, w22 = (
+        Rw[0, 0],
+        Rw[0, 1],
+        Rw[0, 2],
+        Rw[1, 0],
+        Rw[1, 1],
+        Rw[1, 2],
+        Rw[2, 0],
+        Rw[2, 1],
+        Rw[2, 2],
+    )
+    t00, t01, t02, t10, t11, t12, t20, t21, t22 = (
+        tool_R[0, 0],
+        tool_R[0, 1],
+        tool_R[0, 2],
+        tool_R[1, 0],
+        tool_R[1, 1],
+        tool_R[1, 2],
+        tool_R[2, 0],
+        tool_R[2, 1],
+        tool_R[2, 2],
+    )
     tx, ty, tz = tool_t[0], tool_t[1], tool_t[2]
-    px, py, pz = p[0], p[1], p[2]
-    wx = px - (r00 * tx + r01 * ty + r02 * tz) - d6 * r02
-    wy = py - (r10 * tx + r11 * ty + r12 * tz) - d6 * r12
-    wz = pz - (r20 * tx + r21 * ty + r22 * tz) - d6 * r22
-    rho = math.sqrt(wx * wx + wy * wy)
-    if rho > 1e-15:
-        c1, s1 = wx / rho, wy / rho
-    else:
-        c1, s1 = 1.0, 0.0
-    th1 = fast_atan2(s1, c1)
-    r = rho
-    if shoulder == 1:
-        c1, s1, r = -c1, -s1, -rho
-        th1 = th1 + math.pi
-    dr, dh = r - a1, wz - d1
-    D2 = dr * dr + dh * dh
-    cb = (D2 - a2 * a2 - L3 * L3) / (2.0 * a2 * L3)
-    if abs(cb) > 1.0 + 1e-9:
-        return abs(cb) - 1.0
-    cb = min(1.0, max(-1.0, cb))
-    sbm = math.sqrt(max(0.0, 1.0 - cb * cb))
-    sgn = 1.0 if dr >= 0.0 else -1.0
-    # sin(beta) of sign -sgn(dr) puts the elbow above the shoulder-wrist line ("up")
-    sbeta = -sgn * sbm if elbow == 0 else sgn * sbm
-    A, B = a2 + L3 * cb, L3 * sbeta
-    c2, s2 = (dr * A + dh * B) / D2, (dh * A - dr * B) / D2
-    th2 = fast_atan2(s2, c2)
-    th3 = fast_atan2(sbeta, cb) - psi
-    c3, s3 = cb * cpsi + sbeta * spsi, sbeta * cpsi - cb * spsi
-    c23, s23 = c2 * c3 - s2 * s3, s2 * c3 + c2 * s3
-    # R03 = Rz(th1) Rx(90°) Rz(th2 + th3), columns e0, e1, e2
-    e00, e01, e02 = c1 * c23, -c1 * s23, s1
-    e10, e11, e12 = s1 * c23, -s1 * s23, -c1
-    e20, e21 = s23, c23
-    # M = Rx(90°)ᵀ R03ᵀ R6 = Rz(th4) Ry(th5) Rz(th6); rows 0, 2, -1 of N = R03ᵀ R6
-    m00 = e00 * r00 + e10 * r10 + e20 * r20
-    m01 = e00 * r01 + e10 * r11 + e20 * r21
-    m02 = e00 * r02 + e10 * r12 + e20 * r22
-    m10 = e02 * r00 + e12 * r10
-    m11 = e02 * r01 + e12 * r11
-    m12 = e02 * r02 + e12 * r12
-    m22 = -(e01 * r02 + e11 * r12 + e21 * r22)
-    sb = math.sqrt(m02 * m02 + m12 * m12)
-    if sb < 1e-12:
-        ca, sa, a = 1.0, 0.0, 0.0
-    else:
-        ca, sa = m02 / sb, m12 / sb
-        a = fast_atan2(m12, m02)
-    b = fast_atan2(sb, m22)
-    c = fast_atan2(ca * m10 - sa * m00, ca * m11 - sa * m01)
-    if flip == 1:
-        a, b, c = a + math.pi, -b, c + math.pi
-        ca, sa = -ca, -sa
-    q[i, 0] = _wrap(th1 - off[0])
-    q[i, 1] = _wrap(th2 - off[1])
-    q[i, 2] = _wrap(th3 - off[2])
-    q[i, 3] = _wrap(a - off[3])
-    q[i, 4] = _wrap(b - off[4])
-    q[i, 5] = _wrap(c - off[5])
-    # force in the base frame (Eq. 13)
-    Fx = R[0, 0] * F_t[0] + R[0, 1] * F_t[1] + R[0, 2] * F_t[2]
-    Fy = R[1, 0] * F_t[0] + R[1, 1] * F_t[1] + R[1, 2] * F_t[2]
-    Fz = R[2, 0] * F_t[0] + R[2, 1] * F_t[1] + R[2, 2] * F_t[2]
-    # J_P columns j_i = z_i × (p − o_i); u_i = j_i · F; C_e F = Σ j_i u_i / K_i (Eq. 8)
-    # joint 1: z = (0, 0, 1) through the origin
-    jx, jy = -py, px
-    u = jx * Fx + jy * Fy
-    g = u * invK[0]
-    CF0, CF1, CF2 = jx * g, jy * g, 0.0
-    # joints 2 and 3: z = (s1, -c1, 0) through o2 and the elbow o3
-    o2x, o2y = a1 * c1, a1 * s1
-    u2 = u3 = 0.0
-    for k in range(2):
-        if k == 0:
-            rx, ry, rz = px - o2x, py - o2y, pz - d1
-        else:
-            rx = px - (o2x + a2 * c1 * c2)
-            ry = py - (o2y + a2 * s1 * c2)
-            rz = pz - (d1 + a2 * s2)
+    f0, f1, f2 = F_t[0], F_t[1], F_t[2]
+    k0, k1, k2, k3, k4, k5 = invK[0], invK[1], invK[2], invK[3], invK[4], invK[5]
+    o0, o1, o2, o3, o4, o5 = off[0], off[1], off[2], off[3], off[4], off[5]
+    for i in range(n):
+        # seam pose in base: R = Rw · Ri, p = Rw · pi + tw
+        a00, a01, a02 = S[0, i], S[1, i], S[2, i]
+        a10, a11, a12 = S[3, i], S[4, i], S[5, i]
+        a20, a21, a22 = S[6, i], S[7, i], S[8, i]
+        R00 = w00 * a00 + w01 * a10 + w02 * a20
+        R01 = w00 * a01 + w01 * a11 + w02 * a21
+        R02 = w00 * a02 + w01 * a12 + w02 * a22
+        R10 = w10 * a00 + w11 * a10 + w12 * a20
+        R11 = w10 * a01 + w11 * a11 + w12 * a21
+        R12 = w10 * a02 + w11 * a12 + w12 * a22
+        R20 = w20 * a00 + w21 * a10 + w22 * a20
+        R21 = w20 * a01 + w21 * a11 + w22 * a21
+        R22 = w20 * a02 + w21 * a12 + w22 * a22
+        px = w00 * S[9, i] + w01 * S[10, i] + w02 * S[11, i] + tw[0]
+        py = w10 * S[9, i] + w11 * S[10, i] + w12 * S[11, i] + tw[1]
+        pz = w20 * S[9, i] + w21 * S[10, i] + w22 * S[11, i] + tw[2]
+        r00 = R00 * t00 + R01 * t01 + R02 * t02
+        r01 = R00 * t10 + R01 * t11 + R02 * t12
+        r02 = R00 * t20 + R01 * t21 + R02 * t22
+        r10 = R10 * t00 + R11 * t01 + R12 * t02
+        r11 = R10 * t10 + R11 * t11 + R12 * t12
+        r12 = R10 * t20 + R11 * t21 + R12 * t22
+        r20 = R20 * t00 + R21 * t01 + R22 * t02
+        r21 = R20 * t10 + R21 * t11 + R22 * t12
+        r22 = R20 * t20 + R21 * t21 + R22 * t22
+        wx = px - (r00 * tx + r01 * ty + r02 * tz) - d6 * r02
+        wy = py - (r10 * tx + r11 * ty + r12 * tz) - d6 * r12
+        wz = pz - (r20 * tx + r21 * ty + r22 * tz) - d6 * r22
+        rho = math.sqrt(wx * wx + wy * wy)
+        tiny = rho <= 1e-15
+        inv = 1.0 / (1.0 if tiny else rho)
+        c1 = ssh * (1.0 if tiny else wx * inv)
+        s1 = ssh * (0.0 if tiny else wy * inv)
+        th1 = fast_atan2(s1, c1)
+        dr, dh = ssh * rho - a1, wz - d1
+        D2 = dr * dr + dh * dh
+        cbr = (D2 - a2 * a2 - L3 * L3) / (2.0 * a2 * L3)
+        acb = abs(cbr)
+        deficit = acb - 1.0 if acb > 1.0 + 1e-9 else 0.0
+        cb = min(1.0, max(-1.0, cbr))
+        sbm = math.sqrt(max(0.0, 1.0 - cb * cb))
+        sgn = 1.0 if dr >= 0.0 else -1.0
+        sbeta = selb * sgn * sbm
+        A, B = a2 + L3 * cb, L3 * sbeta
+        iD2 = 1.0 / D2
+        c2, s2 = (dr * A + dh * B) * iD2, (dh * A - dr * B) * iD2
+        th2 = fast_atan2(s2, c2)
+        th3 = fast_atan2(sbeta, cb) - psi
+        c3, s3 = cb * cpsi + sbeta * spsi, sbeta * cpsi - cb * spsi
+        c23, s23 = c2 * c3 - s2 * s3, s2 * c3 + c2 * s3
+        e00, e01, e02 = c1 * c23, -c1 * s23, s1
+        e10, e11, e12 = s1 * c23, -s1 * s23, -c1
+        e20, e21 = s23, c23
+        m00 = e00 * r00 + e10 * r10 + e20 * r20
+        m01 = e00 * r01 + e10 * r11 + e20 * r21
+        m02 = e00 * r02 + e10 * r12 + e20 * r22
+        m10 = e02 * r00 + e12 * r10
+        m11 = e02 * r01 + e12 * r11
+        m12 = e02 * r02 + e12 * r12
+        m22 = -(e01 * r02 + e11 * r12 + e21 * r22)
+        sb = math.sqrt(m02 * m02 + m12 * m12)
+        sing = sb < 1e-12
+        isb = 1.0 / (1.0 if sing else sb)
+        ca = 1.0 if sing else m02 * isb
+        sa = 0.0 if sing else m12 * isb
+        a = 0.0 if sing else fast_atan2(m12, m02)
+        b = fast_atan2(sb, m22)
+        c = fast_atan2(ca * m10 - sa * m00, ca * m11 - sa * m01)
+        a, b, c = a + pfl, sfl * b, c + pfl
+        ca, sa = sfl * ca, sfl * sa
+        out[0, i] = wrap(th1 - o0)
+        out[1, i] = wrap(th2 - o1)
+        out[2, i] = wrap(th3 - o2)
+        out[3, i] = wrap(a - o3)
+        out[4, i] = wrap(b - o4)
+        out[5, i] = wrap(c - o5)
+        Fx = R00 * f0 + R01 * f1 + R02 * f2
+        Fy = R10 * f0 + R11 * f1 + R12 * f2
+        Fz = R20 * f0 + R21 * f1 + R22 * f2
+        # joint 1
+        jx, jy = -py, px
+        g = (jx * Fx + jy * Fy) * k0
+        CF0, CF1, CF2 = jx * g, jy * g, 0.0
+        # joint 2
+        o2x, o2y = a1 * c1, a1 * s1
+        rx, ry, rz = px - o2x, py - o2y, pz - d1
         jx, jy, jz = -c1 * rz, -s1 * rz, s1 * ry + c1 * rx
-        u = jx * Fx + jy * Fy + jz * Fz
-        if k == 0:
-            u2 = u
-        else:
-            u3 = u
-        g = u * invK[1 + k]
+        u2 = jx * Fx + jy * Fy + jz * Fz
+        g = u2 * k1
         CF0 += jx * g
         CF1 += jy * g
         CF2 += jz * g
-    # wrist joints 4, 5, 6 through the wrist centre
-    rx, ry, rz = px - wx, py - wy, pz - wz
-    for k in range(3):
-        if k == 0:
-            zx, zy, zz = -e01, -e11, -e21
-        elif k == 1:
-            zx, zy, zz = -sa * e00 + ca * e02, -sa * e10 + ca * e12, -sa * e20
-        else:
-            zx, zy, zz = r02, r12, r22
-        jx = zy * rz - zz * ry
-        jy = zz * rx - zx * rz
-        jz = zx * ry - zy * rx
-        u = jx * Fx + jy * Fy + jz * Fz
-        g = u * invK[3 + k]
+        # joint 3
+        rx, ry, rz = px - (o2x + a2 * c1 * c2), py - (o2y + a2 * s1 * c2), pz - (d1 + a2 * s2)
+        jx, jy, jz = -c1 * rz, -s1 * rz, s1 * ry + c1 * rx
+        u3 = jx * Fx + jy * Fy + jz * Fz
+        g = u3 * k2
         CF0 += jx * g
         CF1 += jy * g
         CF2 += jz * g
-    FF = Fx * Fx + Fy * Fy + Fz * Fz
-    L_e = math.sqrt(FF / (CF0 * CF0 + CF1 * CF1 + CF2 * CF2)) * 1e-6
-    # Eq. 15: the moment z·((p − o) × F) equals j_i · F = u_i; joints 2 and 3 are parallel
-    fz = s1 * Fx - c1 * Fy
-    den = math.sqrt(max(FF - fz * fz, 0.0))
-    if den > 1e-12 * math.sqrt(FF):
-        La2, La3 = abs(u2) / den, abs(u3) / den
-    else:
-        La2, La3 = 0.0, 0.0
-    ind[i, 0] = L_e
-    ind[i, 1] = La2
-    ind[i, 2] = La3
-    ind[i, 3] = L_e / (1.0 + 0.5 * (La2 + La3))
-    ind[i, 4] = b
-    return 0.0
+        rx, ry, rz = px - wx, py - wy, pz - wz
+        # joint 4
+        zx, zy, zz = -e01, -e11, -e21
+        jx, jy, jz = zy * rz - zz * ry, zz * rx - zx * rz, zx * ry - zy * rx
+        g = (jx * Fx + jy * Fy + jz * Fz) * k3
+        CF0 += jx * g
+        CF1 += jy * g
+        CF2 += jz * g
+        # joint 5
+        zx, zy, zz = -sa * e00 + ca * e02, -sa * e10 + ca * e12, -sa * e20
+        jx, jy, jz = zy * rz - zz * ry, zz * rx - zx * rz, zx * ry - zy * rx
+        g = (jx * Fx + jy * Fy + jz * Fz) * k4
+        CF0 += jx * g
+        CF1 += jy * g
+        CF2 += jz * g
+        # joint 6
+        zx, zy, zz = r02, r12, r22
+        jx, jy, jz = zy * rz - zz * ry, zz * rx - zx * rz, zx * ry - zy * rx
+        g = (jx * Fx + jy * Fy + jz * Fz) * k5
+        CF0 += jx * g
+        CF1 += jy * g
+        CF2 += jz * g
+        FF = Fx * Fx + Fy * Fy + Fz * Fz
+        L_e = math.sqrt(FF / (CF0 * CF0 + CF1 * CF1 + CF2 * CF2)) * 1e-6
+        fz = s1 * Fx - c1 * Fy
+        den = math.sqrt(max(FF - fz * fz, 0.0))
+        okd = den > 1e-12 * math.sqrt(FF)
+        iden = 1.0 / (den if okd else 1.0)
+        La2 = abs(u2) * iden if okd else 0.0
+        La3 = abs(u3) * iden if okd else 0.0
+        out[6, i] = L_e
+        out[7, i] = La2
+        out[8, i] = La3
+        out[9, i] = L_e / (1.0 + 0.5 * (La2 + La3))
+        out[10, i] = b
+        out[11, i] = deficit
 
 
-@njit(cache=True)
-def _follow_joints(q, ok, qlo, qhi, max_step, fail, excess):
+@njit(cache=True, error_model="numpy")
+def follow_joints(buf, qlo, qhi, max_step, fail, excess):
     """Follow every joint continuously along the seam and check it against its limits.
 
-    ``q (n, 6)`` is unwrapped in place and shifted by whole turns so that the whole
-    trajectory fits the limits when any shift does (the turn nearest zero at the start).
-    Marks ``fail[i]`` and adds to ``excess[i]`` [rad] for limit breaches and for steps
-    between neighbouring points larger than ``max_step`` (a branch jump mid-weld).
+    The joint rows of ``buf`` are unwrapped in place and shifted by whole turns so that
+    the whole trajectory fits the limits when any shift does (the turn nearest zero at
+    the start). Marks ``fail[i]`` and adds to ``excess[i]`` [rad] for limit breaches and
+    for steps between neighbouring reachable points larger than ``max_step`` (a branch
+    jump mid-weld). ``fail`` and ``excess`` arrive holding unreachability and reach deficit.
     """
-    n = q.shape[0]
+    n = buf.shape[1]
     u = np.empty(n)
+    d = np.empty(n)
+    all_ok = True
+    for i in range(n):
+        all_ok &= not fail[i]
     for j in range(6):
-        first = True
-        u0 = prev_raw = prev_u = 0.0
-        for i in range(n):
-            if not ok[i]:
-                continue
-            if first:
-                val = q[i, j]
-                u0 = val
-                first = False
-            else:
-                d = _wrap(q[i, j] - prev_raw)
-                if abs(d) > max_step:
+        row = buf[ROW_Q + j]
+        if all_ok:
+            u0 = row[0]
+            for i in range(1, n):  # vectorises
+                d[i] = wrap(row[i] - row[i - 1])
+            u[0] = u0
+            for i in range(1, n):
+                u[i] = u[i - 1] + d[i]
+            for i in range(1, n):
+                step = abs(d[i])
+                if step > max_step:
                     fail[i] = True
-                    excess[i] += abs(d) - max_step
-                val = prev_u + d
-            prev_raw = q[i, j]
-            prev_u = val
-            u[i] = val
-        if first:
-            continue
+                    excess[i] += step - max_step
+        else:
+            first = True
+            u0 = prev_raw = prev_u = 0.0
+            for i in range(n):
+                if buf[ROW_DEFICIT, i] > 0.0:
+                    continue
+                if first:
+                    val = row[i]
+                    u0 = val
+                    first = False
+                else:
+                    step = wrap(row[i] - prev_raw)
+                    if abs(step) > max_step:
+                        fail[i] = True
+                        excess[i] += abs(step) - max_step
+                    val = prev_u + step
+                prev_raw = row[i]
+                prev_u = val
+                u[i] = val
+            if first:
+                continue
         umin, umax = np.inf, -np.inf
         for i in range(n):
-            if ok[i]:
+            if buf[ROW_DEFICIT, i] == 0.0:
                 umin = min(umin, u[i])
                 umax = max(umax, u[i])
         lo, hi = qlo[j], qhi[j]
@@ -282,187 +336,16 @@ def _follow_joints(q, ok, qlo, qhi, max_step, fail, excess):
             k = min(max(round(-u0 / TWO_PI), kmin), kmax)
         else:
             k = round((0.5 * (lo + hi) - 0.5 * (umin + umax)) / TWO_PI)
+        shift = TWO_PI * k
         for i in range(n):
-            if not ok[i]:
+            if buf[ROW_DEFICIT, i] > 0.0:
                 continue
-            val = u[i] + TWO_PI * k
-            q[i, j] = val
+            val = u[i] + shift
+            row[i] = val
             over = max(lo - val, val - hi)
             if over > LIMIT_TOL:
                 fail[i] = True
                 excess[i] += over
-
-
-@njit(cache=True)
-def _hull_distance(pts, m):
-    """Distance [m] from the origin to the convex hull of the first ``m`` 2-D points."""
-    order = np.argsort(pts[:m, 0] + 1e-9 * pts[:m, 1])
-    P = pts[:m][order]
-    hull = np.empty((2 * m + 1, 2))
-    h = 0
-    for i in range(m):  # lower hull
-        while (
-            h >= 2
-            and (
-                (hull[h - 1, 0] - hull[h - 2, 0]) * (P[i, 1] - hull[h - 2, 1])
-                - (hull[h - 1, 1] - hull[h - 2, 1]) * (P[i, 0] - hull[h - 2, 0])
-            )
-            <= 0.0
-        ):
-            h -= 1
-        hull[h] = P[i]
-        h += 1
-    lower = h + 1
-    for i in range(m - 2, -1, -1):  # upper hull
-        while (
-            h >= lower
-            and (
-                (hull[h - 1, 0] - hull[h - 2, 0]) * (P[i, 1] - hull[h - 2, 1])
-                - (hull[h - 1, 1] - hull[h - 2, 1]) * (P[i, 0] - hull[h - 2, 0])
-            )
-            <= 0.0
-        ):
-            h -= 1
-        hull[h] = P[i]
-        h += 1
-    h = max(h - 1, 1)  # last point repeats the first
-    if h >= 3:
-        inside = True
-        for k in range(h):
-            ax, ay = hull[k, 0], hull[k, 1]
-            bx, by = hull[(k + 1) % h, 0], hull[(k + 1) % h, 1]
-            if (bx - ax) * (-ay) - (by - ay) * (-ax) < 0.0:
-                inside = False
-                break
-        if inside:
-            return 0.0
-    best = math.hypot(hull[0, 0], hull[0, 1])
-    for k in range(h):
-        ax, ay = hull[k, 0], hull[k, 1]
-        bx, by = hull[(k + 1) % h, 0], hull[(k + 1) % h, 1]
-        ex, ey = bx - ax, by - ay
-        ee = ex * ex + ey * ey
-        t = 0.0 if ee == 0.0 else min(1.0, max(0.0, -(ax * ex + ay * ey) / ee))
-        best = min(best, math.hypot(ax + t * ex, ay + t * ey))
-    return best
-
-
-@njit(cache=True)
-def box_corners(Rw, tw, box):
-    """The 8 corners ``(8, 3)`` of an axis-aligned box ``[lo, hi]`` placed by ``(Rw, tw)``;
-    corner c takes lo or hi in axis k by bit k of c."""
-    corners = np.empty((8, 3))
-    for c in range(8):
-        loc0 = box[(c >> 0) & 1, 0]
-        loc1 = box[(c >> 1) & 1, 1]
-        loc2 = box[(c >> 2) & 1, 2]
-        for k in range(3):
-            corners[c, k] = Rw[k, 0] * loc0 + Rw[k, 1] * loc1 + Rw[k, 2] * loc2 + tw[k]
-    return corners
-
-
-@njit(cache=True)
-def box_axis_distance(corners, height):
-    """Exact horizontal distance [m] from the z axis to the part of a box with
-    ``0 ≤ z ≤ height``; ``inf`` if the box misses that range.
-
-    The projection of box ∩ slab is the convex hull of the box corners inside the slab
-    and the points where box edges cross the slab planes.
-    """
-    verts = np.empty((32, 2))
-    m = 0
-    for c in range(8):
-        if 0.0 <= corners[c, 2] <= height:
-            verts[m, 0], verts[m, 1] = corners[c, 0], corners[c, 1]
-            m += 1
-    for bit in (1, 2, 4):
-        for c in range(8):
-            if c & bit:
-                continue
-            za, zb = corners[c, 2], corners[c | bit, 2]
-            for z0 in (0.0, height):
-                if (za - z0) * (zb - z0) < 0.0:
-                    t = (z0 - za) / (zb - za)
-                    verts[m, 0] = corners[c, 0] + t * (corners[c | bit, 0] - corners[c, 0])
-                    verts[m, 1] = corners[c, 1] + t * (corners[c | bit, 1] - corners[c, 1])
-                    m += 1
-    if m == 0:
-        return np.inf
-    return _hull_distance(verts, m)
-
-
-@njit(cache=True)
-def cell_violation(Rw, tw, box, has_box, pts, radius, height):
-    """Depth [m] by which the placed fixture box and seam points break the cell.
-
-    Floor: how far the lowest box corner or seam point lies below z = 0. Keep-out
-    cylinder (``radius``, floor to ``height``): ``radius − d``, with ``d`` the exact
-    `box_axis_distance` (and each seam point's own distance to the axis).
-    """
-    floor, cyl = 0.0, 0.0
-    if has_box:
-        corners = box_corners(Rw, tw, box)
-        for c in range(8):
-            floor = max(floor, -corners[c, 2])
-        cyl = max(cyl, radius - box_axis_distance(corners, height))
-    for i in range(pts.shape[0]):
-        floor = max(floor, -pts[i, 2])
-        if 0.0 <= pts[i, 2] <= height:
-            cyl = max(cyl, radius - math.sqrt(pts[i, 0] * pts[i, 0] + pts[i, 1] * pts[i, 1]))
-    return floor + cyl
-
-
-@njit(cache=True)
-def _placement(
-    Rw,
-    tw,
-    seam_R,
-    seam_p,
-    geo,
-    off,
-    invK,
-    qlo,
-    qhi,
-    tool_R,
-    tool_t,
-    F_t,
-    cfg,
-    max_step,
-    q,
-    ind,
-    ok,
-    fail,
-    excess,
-):
-    """One placement in one configuration; fills the per-point arrays, returns S_P."""
-    n = seam_p.shape[0]
-    R = np.empty((3, 3))
-    p = np.empty(3)
-    for i in range(n):
-        for a in range(3):
-            p[a] = Rw[a, 0] * seam_p[i, 0] + Rw[a, 1] * seam_p[i, 1] + Rw[a, 2] * seam_p[i, 2]
-            p[a] += tw[a]
-            for b in range(3):
-                R[a, b] = (
-                    Rw[a, 0] * seam_R[i, 0, b]
-                    + Rw[a, 1] * seam_R[i, 1, b]
-                    + Rw[a, 2] * seam_R[i, 2, b]
-                )
-        deficit = _solve_point(R, p, geo, off, invK, tool_R, tool_t, F_t, cfg, q, ind, i)
-        ok[i] = deficit == 0.0
-        fail[i] = not ok[i]
-        excess[i] = deficit
-        if not ok[i]:
-            for j in range(6):
-                q[i, j] = np.nan
-            for j in range(5):
-                ind[i, j] = np.nan
-    _follow_joints(q, ok, qlo, qhi, max_step, fail, excess)
-    total = 0.0
-    for i in range(n):
-        if ok[i]:
-            total += ind[i, 3]
-    return total
 
 
 @njit(cache=True, inline="always")
@@ -477,11 +360,26 @@ def _better(k0, k1, b0, b1):
     return abs(k0 - b0) <= t0 and k1 < b1 - 1e-9 * max(1.0, abs(b1))
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
+def placement_rotation(P):
+    """``Rz(A) · Ry(B) · Rx(C)`` and the translation of a placement ``P (6,)`` [m, °]."""
+    deg = math.pi / 180.0
+    ca, sa = math.cos(P[3] * deg), math.sin(P[3] * deg)
+    cb, sb = math.cos(P[4] * deg), math.sin(P[4] * deg)
+    cc, sc = math.cos(P[5] * deg), math.sin(P[5] * deg)
+    R = np.empty((3, 3))
+    R[0, 0], R[0, 1], R[0, 2] = ca * cb, ca * sb * sc - sa * cc, ca * sb * cc + sa * sc
+    R[1, 0], R[1, 1], R[1, 2] = sa * cb, sa * sb * sc + ca * cc, sa * sb * cc - ca * sc
+    R[2, 0], R[2, 1], R[2, 2] = -sb, cb * sc, cb * cc
+    t = np.empty(3)
+    t[0], t[1], t[2] = P[0], P[1], P[2]
+    return R, t
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
 def evaluate_batch(
-    Tw,
-    seam_R,
-    seam_p,
+    P,
+    S,
     geo,
     off,
     invK,
@@ -505,80 +403,66 @@ def evaluate_batch(
     chosen,
     q_out,
     ind_out,
-    ok_out,
     fail_out,
 ):
-    """Evaluate ``m`` placements ``Tw (m, 4, 4)`` on a seam of ``n`` poses.
+    """Evaluate ``m`` placements ``P (m, 6)`` [m, °] on the seam ``S (12, n)``.
 
     For each placement the configurations in ``configs`` are tried and the best is kept:
     the feasible one with the largest S_P, else the one with the smallest violation.
-    Outputs are ``(m,)`` summaries and ``(m, n, ...)`` per-point arrays of that choice.
+    Outputs: ``(m,)`` summaries and the per-point arrays ``q_out (m, n, 6)``,
+    ``ind_out (m, n, 5)`` (L_e, L_a2, L_a3, S, theta5; NaN where unreachable) and
+    ``fail_out (m, n)`` of the configuration kept.
     """
-    m, n = Tw.shape[0], seam_p.shape[0]
+    m, n = P.shape[0], S.shape[1]
     for t in prange(m):
-        Rw = Tw[t, :3, :3]
-        tw = Tw[t, :3, 3]
-        pts = np.empty((n, 3))
-        for i in range(n):
-            for a in range(3):
-                pts[i, a] = (
-                    Rw[a, 0] * seam_p[i, 0]
-                    + Rw[a, 1] * seam_p[i, 1]
-                    + Rw[a, 2] * seam_p[i, 2]
-                    + tw[a]
-                )
-        cell_viol[t] = cell_violation(Rw, tw, box, has_box, pts, radius, height) if cell_on else 0.0
-        q = np.empty((n, 6))
-        ind = np.empty((n, 5))
-        ok = np.empty(n, dtype=np.bool_)
+        Rw, tw = placement_rotation(P[t])
+        if cell_on:
+            pts = np.empty((n, 3))
+            for i in range(n):
+                for a in range(3):
+                    pts[i, a] = (
+                        Rw[a, 0] * S[9, i] + Rw[a, 1] * S[10, i] + Rw[a, 2] * S[11, i] + tw[a]
+                    )
+            cell_viol[t] = cell_violation(Rw, tw, box, has_box, pts, radius, height)
+        else:
+            cell_viol[t] = 0.0
+        buf = np.empty((N_ROWS, n))
         fail = np.empty(n, dtype=np.bool_)
         exc = np.empty(n)
-        best_key0, best_key1 = np.inf, np.inf
+        best0, best1 = np.inf, np.inf
         for c in range(configs.shape[0]):
-            total = _placement(
-                Rw,
-                tw,
-                seam_R,
-                seam_p,
-                geo,
-                off,
-                invK,
-                qlo,
-                qhi,
-                tool_R,
-                tool_t,
-                F_t,
-                configs[c],
-                max_step,
-                q,
-                ind,
-                ok,
-                fail,
-                exc,
-            )
+            solve_points(Rw, tw, S, geo, off, invK, tool_R, tool_t, F_t, configs[c], buf)
+            for i in range(n):
+                exc[i] = buf[ROW_DEFICIT, i]
+                fail[i] = exc[i] > 0.0
+            follow_joints(buf, qlo, qhi, max_step, fail, exc)
             nf = 0
             es = 0.0
+            total = 0.0
             for i in range(n):
                 if fail[i]:
                     nf += 1
                     es += exc[i]
+                if buf[ROW_DEFICIT, i] == 0.0:
+                    total += buf[ROW_S, i]
             # rank: feasible by -S_P, infeasible by point violations (the cell is shared)
             key0 = 0.0 if nf == 0 else 1.0 + nf + es
             key1 = -total if nf == 0 else 0.0
-            if _better(key0, key1, best_key0, best_key1):
-                best_key0, best_key1 = key0, key1
-                S_P[t] = total
-                n_fail[t] = nf
-                excess_sum[t] = es
-                chosen[t] = configs[c]
-                th5 = np.inf
-                for i in range(n):
-                    if ok[i]:
-                        th5 = min(th5, abs(ind[i, 4]))
-                    ok_out[t, i] = ok[i]
-                    fail_out[t, i] = fail[i]
-                    for j in range(6):
-                        q_out[t, i, j] = q[i, j]
-                    for j in range(5):
-                        ind_out[t, i, j] = ind[i, j]
-                min_th5[t] = th5
+            if not _better(key0, key1, best0, best1):
+                continue
+            best0, best1 = key0, key1
+            S_P[t] = total
+            n_fail[t] = nf
+            excess_sum[t] = es
+            chosen[t] = configs[c]
+            th5 = np.inf
+            for i in range(n):
+                fail_out[t, i] = fail[i]
+                reach = buf[ROW_DEFICIT, i] == 0.0
+                if reach:
+                    th5 = min(th5, abs(buf[ROW_TH5, i]))
+                for j in range(6):
+                    q_out[t, i, j] = buf[ROW_Q + j, i] if reach else np.nan
+                for j in range(5):
+                    ind_out[t, i, j] = buf[ROW_LE + j, i] if reach else np.nan
+            min_th5[t] = th5

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from weldplace.cell.cell import DEFAULT_CELL, Cell
-from weldplace.cell.placement import PAPER_BOUNDS, Bounds, placement_pose
+from weldplace.cell.placement import PAPER_BOUNDS, Bounds
 from weldplace.errors import InputError
 from weldplace.objective import kernel
 from weldplace.robot.ik import (
@@ -106,10 +106,10 @@ class Problem:
             ]
         )
         poses = self.seam.poses
+        seam_rows = np.concatenate([poses[:, :3, :3].reshape(-1, 9).T, poses[:, :3, 3].T], axis=0)
         box = self.seam.fixture if self.seam.fixture is not None else np.zeros((2, 3))
         args = (
-            np.ascontiguousarray(poses[:, :3, :3]),
-            np.ascontiguousarray(poses[:, :3, 3]),
+            np.ascontiguousarray(seam_rows),
             geo,
             np.array(r.offset),
             1.0 / np.array(r.stiffness),
@@ -134,20 +134,17 @@ class Problem:
 
     def evaluate(self, P: np.ndarray) -> Evaluation:
         """Evaluate placements ``P : (m, 6)`` or ``(6,)`` [m, m, m, °, °, °]."""
-        P = np.atleast_2d(np.asarray(P, dtype=float))
+        P = np.ascontiguousarray(np.atleast_2d(np.asarray(P, dtype=float)))
         if P.ndim != 2 or P.shape[1] != 6:
             raise InputError(f"placements must have shape (m, 6), got {P.shape}")
         if not np.all(np.isfinite(P)):
             raise InputError("placements must be finite numbers")
         m, n = len(P), self.seam.n
-        Tw = np.ascontiguousarray(placement_pose(P))
         S_P, exc, cellv, th5 = (np.empty(m) for _ in range(4))
         n_fail, chosen = np.empty(m, np.int64), np.empty(m, np.int64)
         q, ind = np.empty((m, n, 6)), np.empty((m, n, 5))
-        ok, fail = np.empty((m, n), np.bool_), np.empty((m, n), np.bool_)
-        kernel.evaluate_batch(
-            Tw, *self._args, S_P, n_fail, exc, cellv, th5, chosen, q, ind, ok, fail
-        )
+        fail = np.empty((m, n), np.bool_)
+        kernel.evaluate_batch(P, *self._args, S_P, n_fail, exc, cellv, th5, chosen, q, ind, fail)
         cell_bad = cellv > CELL_TOL
         feasible = (n_fail == 0) & ~cell_bad
         violation = np.where(

@@ -1,0 +1,128 @@
+"""Compiled cell checks: the placed fixture box and seam against the floor and the robot
+base keep-out cylinder (exact, no sampling)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def _hull_distance(pts, m):
+    """Distance [m] from the origin to the convex hull of the first ``m`` 2-D points."""
+    order = np.argsort(pts[:m, 0] + 1e-9 * pts[:m, 1])
+    P = pts[:m][order]
+    hull = np.empty((2 * m + 1, 2))
+    h = 0
+    for i in range(m):  # lower hull
+        while (
+            h >= 2
+            and (
+                (hull[h - 1, 0] - hull[h - 2, 0]) * (P[i, 1] - hull[h - 2, 1])
+                - (hull[h - 1, 1] - hull[h - 2, 1]) * (P[i, 0] - hull[h - 2, 0])
+            )
+            <= 0.0
+        ):
+            h -= 1
+        hull[h] = P[i]
+        h += 1
+    lower = h + 1
+    for i in range(m - 2, -1, -1):  # upper hull
+        while (
+            h >= lower
+            and (
+                (hull[h - 1, 0] - hull[h - 2, 0]) * (P[i, 1] - hull[h - 2, 1])
+                - (hull[h - 1, 1] - hull[h - 2, 1]) * (P[i, 0] - hull[h - 2, 0])
+            )
+            <= 0.0
+        ):
+            h -= 1
+        hull[h] = P[i]
+        h += 1
+    h = max(h - 1, 1)  # last point repeats the first
+    if h >= 3:
+        inside = True
+        for k in range(h):
+            ax, ay = hull[k, 0], hull[k, 1]
+            bx, by = hull[(k + 1) % h, 0], hull[(k + 1) % h, 1]
+            if (bx - ax) * (-ay) - (by - ay) * (-ax) < 0.0:
+                inside = False
+                break
+        if inside:
+            return 0.0
+    best = math.hypot(hull[0, 0], hull[0, 1])
+    for k in range(h):
+        ax, ay = hull[k, 0], hull[k, 1]
+        bx, by = hull[(k + 1) % h, 0], hull[(k + 1) % h, 1]
+        ex, ey = bx - ax, by - ay
+        ee = ex * ex + ey * ey
+        t = 0.0 if ee == 0.0 else min(1.0, max(0.0, -(ax * ex + ay * ey) / ee))
+        best = min(best, math.hypot(ax + t * ex, ay + t * ey))
+    return best
+
+
+@njit(cache=True)
+def box_corners(Rw, tw, box):
+    """The 8 corners ``(8, 3)`` of an axis-aligned box ``[lo, hi]`` placed by ``(Rw, tw)``;
+    corner c takes lo or hi in axis k by bit k of c."""
+    corners = np.empty((8, 3))
+    for c in range(8):
+        loc0 = box[(c >> 0) & 1, 0]
+        loc1 = box[(c >> 1) & 1, 1]
+        loc2 = box[(c >> 2) & 1, 2]
+        for k in range(3):
+            corners[c, k] = Rw[k, 0] * loc0 + Rw[k, 1] * loc1 + Rw[k, 2] * loc2 + tw[k]
+    return corners
+
+
+@njit(cache=True)
+def box_axis_distance(corners, height):
+    """Exact horizontal distance [m] from the z axis to the part of a box with
+    ``0 ≤ z ≤ height``; ``inf`` if the box misses that range.
+
+    The projection of box ∩ slab is the convex hull of the box corners inside the slab
+    and the points where box edges cross the slab planes.
+    """
+    verts = np.empty((32, 2))
+    m = 0
+    for c in range(8):
+        if 0.0 <= corners[c, 2] <= height:
+            verts[m, 0], verts[m, 1] = corners[c, 0], corners[c, 1]
+            m += 1
+    for bit in (1, 2, 4):
+        for c in range(8):
+            if c & bit:
+                continue
+            za, zb = corners[c, 2], corners[c | bit, 2]
+            for z0 in (0.0, height):
+                if (za - z0) * (zb - z0) < 0.0:
+                    t = (z0 - za) / (zb - za)
+                    verts[m, 0] = corners[c, 0] + t * (corners[c | bit, 0] - corners[c, 0])
+                    verts[m, 1] = corners[c, 1] + t * (corners[c | bit, 1] - corners[c, 1])
+                    m += 1
+    if m == 0:
+        return np.inf
+    return _hull_distance(verts, m)
+
+
+@njit(cache=True)
+def cell_violation(Rw, tw, box, has_box, pts, radius, height):
+    """Depth [m] by which the placed fixture box and seam points break the cell.
+
+    Floor: how far the lowest box corner or seam point lies below z = 0. Keep-out
+    cylinder (``radius``, floor to ``height``): ``radius − d``, with ``d`` the exact
+    `box_axis_distance` (and each seam point's own distance to the axis).
+    """
+    floor, cyl = 0.0, 0.0
+    if has_box:
+        corners = box_corners(Rw, tw, box)
+        for c in range(8):
+            floor = max(floor, -corners[c, 2])
+        cyl = max(cyl, radius - box_axis_distance(corners, height))
+    for i in range(pts.shape[0]):
+        floor = max(floor, -pts[i, 2])
+        if 0.0 <= pts[i, 2] <= height:
+            cyl = max(cyl, radius - math.sqrt(pts[i, 0] * pts[i, 0] + pts[i, 1] * pts[i, 1]))
+    return floor + cyl
