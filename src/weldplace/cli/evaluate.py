@@ -8,116 +8,11 @@ from pathlib import Path
 import click
 import numpy as np
 
-from weldplace.cell.cell import Cell
 from weldplace.cell.placement import UNITS, VARIABLES
-from weldplace.cli.common import (
-    compile_notice,
-    emit_json,
-    force_options,
-    get_robot,
-    json_option,
-    make_force,
-    robot_option,
-    tilt_option,
-)
-from weldplace.objective.problem import AUTO, Problem
+from weldplace.cli.common import compile_notice, emit_json, json_option
+from weldplace.cli.options import problem_options, spec_from_options
 from weldplace.objective.report import point_rows, write_csv_atomic
-from weldplace.robot.ik import CONFIGURATIONS, DEFAULT_CONFIGURATION
-from weldplace.seams.builtin import DEFAULT_SEAM
-from weldplace.seams.csvfile import load_seam
-
-
-def seam_options(f):
-    """--seam, --spacing, --seam-unit."""
-    f = click.option(
-        "--seam-unit",
-        type=click.Choice(["mm", "m"]),
-        default=None,
-        help="Length unit of a seam CSV that does not declare '# unit:'.",
-    )(f)
-    f = click.option(
-        "--spacing",
-        type=float,
-        default=None,
-        metavar="MM",
-        help="Resample the seam to this point spacing [mm] (built-in seams: 5 mm).",
-    )(f)
-    return click.option(
-        "--seam",
-        "seam_spec",
-        default=DEFAULT_SEAM,
-        show_default=True,
-        metavar="NAME|FILE",
-        help="Built-in seam (curved-panel, straight, saddle) or a seam CSV file.",
-    )(f)
-
-
-def cell_options(f):
-    """--no-cell, --keepout-radius, --keepout-height."""
-    f = click.option(
-        "--keepout-height",
-        type=float,
-        default=Cell.keepout_height,
-        show_default=True,
-        metavar="M",
-        help="Height of the robot base keep-out cylinder above the floor [m].",
-    )(f)
-    f = click.option(
-        "--keepout-radius",
-        type=float,
-        default=Cell.keepout_radius,
-        show_default=True,
-        metavar="M",
-        help="Radius of the robot base keep-out cylinder [m].",
-    )(f)
-    return click.option(
-        "--no-cell",
-        is_flag=True,
-        help="Drop the floor and keep-out checks (the paper's bare problem).",
-    )(f)
-
-
-config_auto_option = click.option(
-    "--config",
-    "configuration",
-    type=click.Choice([*CONFIGURATIONS, AUTO]),
-    default=DEFAULT_CONFIGURATION,
-    show_default=True,
-    help="Robot configuration shoulder/elbow/wrist, or 'auto': the best feasible of all 8.",
-)
-
-
-def build_problem(
-    robot_spec,
-    seam_spec,
-    spacing,
-    seam_unit,
-    tilt,
-    configuration,
-    no_cell,
-    keepout_radius,
-    keepout_height,
-    F_d,
-    F_r,
-    F_l,
-    bounds=None,
-) -> Problem:
-    """The `Problem` the CLI options describe (units converted to SI)."""
-    if spacing is not None and not (math.isfinite(spacing) and spacing > 0):
-        raise click.BadParameter(f"must be > 0 mm, got {spacing}", param_hint="--spacing")
-    if not math.isfinite(tilt):
-        raise click.BadParameter("must be finite", param_hint="--tilt")
-    seam = load_seam(
-        seam_spec,
-        spacing=None if spacing is None else spacing * 1e-3,
-        tilt=math.radians(tilt),
-        unit=seam_unit,
-    )
-    cell = Cell(enabled=not no_cell, keepout_radius=keepout_radius, keepout_height=keepout_height)
-    kwargs = {} if bounds is None else {"bounds": bounds}
-    return Problem(
-        get_robot(robot_spec), seam, make_force(F_d, F_r, F_l), cell, configuration, **kwargs
-    )
+from weldplace.robot.ik import CONFIGURATIONS
 
 
 @click.command()
@@ -130,12 +25,7 @@ def build_problem(
     help="Workpiece origin in the base frame [m] and rotations A, B, C about z, y, x [°]: "
     "T_w = Trans(x, y, z) · Rz(A) · Ry(B) · Rx(C).",
 )
-@seam_options
-@robot_option
-@config_auto_option
-@cell_options
-@tilt_option
-@force_options
+@problem_options(with_bounds=False)
 @click.option(
     "--points",
     "points_file",
@@ -145,23 +35,7 @@ def build_problem(
     help="Write the per-point table (joint angles, L_e, L_a2, L_a3, S) to this CSV.",
 )
 @json_option
-def evaluate(
-    placement,
-    seam_spec,
-    spacing,
-    seam_unit,
-    robot_spec,
-    configuration,
-    no_cell,
-    keepout_radius,
-    keepout_height,
-    tilt,
-    F_d,
-    F_r,
-    F_l,
-    points_file,
-    as_json,
-):
+def evaluate(placement, points_file, as_json, **case):
     """Stability S_P = Σ S_i (Eq. 21) and feasibility of one placement of the seam.
 
     Feasible means: every seam point reachable in the configuration, all joints inside
@@ -170,20 +44,8 @@ def evaluate(
     """
     if not all(math.isfinite(v) for v in placement):
         raise click.BadParameter("must be finite numbers", param_hint="--placement")
-    problem = build_problem(
-        robot_spec,
-        seam_spec,
-        spacing,
-        seam_unit,
-        tilt,
-        configuration,
-        no_cell,
-        keepout_radius,
-        keepout_height,
-        F_d,
-        F_r,
-        F_l,
-    )
+    spec = spec_from_options(case)
+    problem = spec.build()
     P = np.array(placement)
     with compile_notice():
         ev = problem.evaluate(P)
@@ -209,7 +71,7 @@ def evaluate(
         "placement": list(placement),
         "robot": problem.robot.name,
         "seam": problem.seam.name,
-        "cell": not no_cell,
+        "cell": spec.cell,
         "points_file": None if points_file is None else str(points_file),
     }
     if as_json:

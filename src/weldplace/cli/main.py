@@ -31,9 +31,13 @@ def cli() -> None:
 def _register() -> None:
     from weldplace.cli.directions import directions
     from weldplace.cli.evaluate import evaluate
+    from weldplace.cli.optimize import optimize
+    from weldplace.cli.study import study
 
     cli.add_command(directions)
     cli.add_command(evaluate)
+    cli.add_command(optimize)
+    cli.add_command(study)
 
 
 _register()

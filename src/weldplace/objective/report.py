@@ -64,20 +64,34 @@ def _num(v: float) -> float | None:
     return v if math.isfinite(v) else None
 
 
-def write_csv_atomic(path: str | Path, rows: list[dict], columns=POINT_COLUMNS) -> None:
-    """Write ``rows`` to ``path`` via a temporary file, so a failure leaves nothing half-written."""
+def write_atomic(path: str | Path, write) -> None:
+    """Call ``write(fh)`` on a temporary file beside ``path``, then rename it into place,
+    so a failure leaves nothing half-written."""
     path = Path(path)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "w", newline="", encoding="utf-8") as fh:
-            w = csv.DictWriter(fh, fieldnames=list(columns))
-            w.writeheader()
-            for row in rows:
-                w.writerow({c: "" if row[c] is None else _fmt(row[c]) for c in columns})
+            write(fh)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def write_text_atomic(path: str | Path, text: str) -> None:
+    write_atomic(path, lambda fh: fh.write(text))
+
+
+def write_csv_atomic(path: str | Path, rows: list[dict], columns=POINT_COLUMNS) -> None:
+    """Write ``rows`` (dicts) as CSV with ``columns``; empty cells for None."""
+
+    def write(fh):
+        w = csv.DictWriter(fh, fieldnames=list(columns))
+        w.writeheader()
+        for row in rows:
+            w.writerow({c: "" if row[c] is None else _fmt(row[c]) for c in columns})
+
+    write_atomic(path, write)
 
 
 def _fmt(v) -> str:

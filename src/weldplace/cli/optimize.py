@@ -1,0 +1,151 @@
+"""``weldplace optimize``: the best placement of the weldment for the robot."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import click
+import numpy as np
+
+from weldplace import __version__
+from weldplace.cell.placement import UNITS, VARIABLES, placement_pose
+from weldplace.cli.common import compile_notice, emit_json, json_option
+from weldplace.cli.options import problem_options, spec_from_options
+from weldplace.objective.report import point_rows, write_csv_atomic, write_text_atomic
+from weldplace.optimize import METHODS
+from weldplace.study.run import DEFAULT_METHOD, PAPER_BUDGET, optimize_placement
+
+
+def parse_settings(items: tuple[str, ...]) -> dict:
+    """``KEY=VALUE`` pairs → dict with int/float/str values."""
+    out = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise click.BadParameter(f"expected KEY=VALUE, got {item!r}", param_hint="--set")
+        for cast in (int, float):
+            try:
+                out[key] = cast(value)
+                break
+            except ValueError:
+                continue
+        else:
+            out[key] = value
+    return out
+
+
+method_option = click.option(
+    "--method",
+    type=click.Choice(list(METHODS)),
+    default=DEFAULT_METHOD,
+    show_default=True,
+    help="Optimizer. de (default) reaches the best known S_P in 99 of 100 seeds on the "
+    "default case; pso and ddpso are the paper's methods.",
+)
+set_option = click.option(
+    "--set",
+    "settings",
+    multiple=True,
+    metavar="KEY=VALUE",
+    help="Optimizer setting, e.g. --set T_s=20 for ddpso or --set popsize=20 for de. Repeatable.",
+)
+budget_option = click.option(
+    "--budget",
+    type=click.IntRange(min=1),
+    default=PAPER_BUDGET,
+    show_default=True,
+    metavar="EVALS",
+    help="Objective evaluations (placements) per run; the paper uses 50 × 500.",
+)
+
+
+@click.command()
+@method_option
+@click.option("--seed", type=int, default=0, show_default=True, help="Random seed of the run.")
+@budget_option
+@set_option
+@problem_options()
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    metavar="DIR",
+    help="Write result.json (placement, settings, seed, version) and points.csv.",
+)
+@json_option
+def optimize(method, seed, budget, settings, out_dir, as_json, **case):
+    """Search the placement P_w = [x, y, z, A, B, C] that maximises S_P (Eq. 21).
+
+    Infeasible placements (IK, joint limits, continuity, cell) rank below every feasible
+    one (Deb's rules). Runs are reproducible: the same seed gives the same result.
+    """
+    spec = spec_from_options(case)
+    problem = spec.build()
+    opts = parse_settings(settings)
+    show = sys.stderr.isatty() and not as_json
+    with compile_notice():
+        problem.evaluate(problem.bounds.lo)
+    if show:
+        with click.progressbar(
+            length=budget, label=f"{method}, seed {seed}", file=sys.stderr, show_eta=True
+        ) as bar:
+            state = {"done": 0}
+
+            def progress(nfev, _best):
+                bar.update(nfev - state["done"])
+                state["done"] = nfev
+
+            run = optimize_placement(problem, method, seed, budget, opts, progress)
+    else:
+        run = optimize_placement(problem, method, seed, budget, opts)
+    record = run.record()
+    doc = {
+        "method": method,
+        "seed": seed,
+        "placement": record["placement"],
+        "S_P": record["S_P"],
+        "nfev": record["nfev"],
+        "feasible": record["feasible"],
+        "configuration": record["configuration"],
+        "elapsed_s": record["elapsed_s"],
+    }
+    if out_dir is not None:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        full = {
+            **record,
+            "budget": budget,
+            "problem": spec.to_dict(),
+            "version": __version__,
+            "pose_matrix": placement_pose(np.array(record["placement"])).tolist(),
+        }
+        write_text_atomic(out_dir / "result.json", json.dumps(full, indent=2) + "\n")
+        write_csv_atomic(out_dir / "points.csv", point_rows(problem, run.result.x, run.evaluation))
+        doc["out"] = str(out_dir)
+    if as_json:
+        emit_json(doc)
+        return
+    x = record["placement"]
+    click.echo(
+        f"method     {method} (seed {seed}), {record['nfev']} evaluations, "
+        f"{record['elapsed_s']:.1f} s"
+    )
+    click.echo(
+        "placement  "
+        + ", ".join(f"{v} = {val:.4g} {u}" for v, val, u in zip(VARIABLES, x, UNITS, strict=True))
+    )
+    if record["feasible"]:
+        click.echo(
+            f"S_P        {record['S_P']:.2f} over {problem.n_points} seam points "
+            f"(mean S {record['S_P'] / problem.n_points:.4f}), {record['configuration']}"
+        )
+    else:
+        click.echo(
+            "INFEASIBLE: no feasible placement found within the budget "
+            f"({record['ik_violations']} seam points fail, cell intrusion "
+            f"{1e3 * record['cell_violation']:.0f} mm)"
+        )
+    if out_dir is not None:
+        click.echo(f"written    {out_dir / 'result.json'}, {out_dir / 'points.csv'}")

@@ -1,0 +1,143 @@
+"""The options that describe a placement case, shared by evaluate, optimize and study."""
+
+from __future__ import annotations
+
+import math
+
+import click
+
+from weldplace.cell.cell import Cell
+from weldplace.cell.placement import PAPER_BOUNDS, VARIABLES, Bounds
+from weldplace.cli.common import force_options, make_force, robot_option, tilt_option
+from weldplace.objective.problem import AUTO
+from weldplace.objective.spec import ProblemSpec
+from weldplace.robot.ik import CONFIGURATIONS, DEFAULT_CONFIGURATION
+from weldplace.seams.builtin import DEFAULT_SEAM
+
+_CASE_KEYS = (
+    "robot_spec",
+    "seam_spec",
+    "spacing",
+    "seam_unit",
+    "tilt",
+    "F_d",
+    "F_r",
+    "F_l",
+    "configuration",
+    "no_cell",
+    "keepout_radius",
+    "keepout_height",
+    "fix",
+    "bound",
+)
+
+
+def problem_options(with_bounds: bool = True):
+    """Decorator adding the case options; `spec_from_options` turns them into a ProblemSpec."""
+
+    def deco(f):
+        if with_bounds:
+            f = click.option(
+                "--bound",
+                "bound",
+                type=(click.Choice(VARIABLES), float, float),
+                multiple=True,
+                metavar="VAR LO HI",
+                help="Search VAR in [LO, HI] (m or °). Repeatable.",
+            )(f)
+            f = click.option(
+                "--fix",
+                "fix",
+                type=(click.Choice(VARIABLES), float),
+                multiple=True,
+                metavar="VAR VALUE",
+                help="Hold VAR (x y z A B C) at VALUE (m or °). Repeatable. The paper fixes y = 0.",
+            )(f)
+        f = click.option(
+            "--keepout-height",
+            type=float,
+            default=Cell.keepout_height,
+            show_default=True,
+            metavar="M",
+            help="Height of the robot base keep-out cylinder above the floor [m].",
+        )(f)
+        f = click.option(
+            "--keepout-radius",
+            type=float,
+            default=Cell.keepout_radius,
+            show_default=True,
+            metavar="M",
+            help="Radius of the robot base keep-out cylinder [m].",
+        )(f)
+        f = click.option(
+            "--no-cell",
+            is_flag=True,
+            help="Drop the floor and keep-out checks (the paper's bare problem).",
+        )(f)
+        f = click.option(
+            "--config",
+            "configuration",
+            type=click.Choice([*CONFIGURATIONS, AUTO]),
+            default=DEFAULT_CONFIGURATION,
+            show_default=True,
+            help="Robot configuration shoulder/elbow/wrist, or 'auto': the best feasible of 8.",
+        )(f)
+        f = force_options(f)
+        f = tilt_option(f)
+        f = click.option(
+            "--seam-unit",
+            type=click.Choice(["mm", "m"]),
+            default=None,
+            help="Length unit of a seam CSV that does not declare '# unit:'.",
+        )(f)
+        f = click.option(
+            "--spacing",
+            type=float,
+            default=None,
+            metavar="MM",
+            help="Resample the seam to this point spacing [mm] (built-in seams: 5 mm).",
+        )(f)
+        f = click.option(
+            "--seam",
+            "seam_spec",
+            default=DEFAULT_SEAM,
+            show_default=True,
+            metavar="NAME|FILE",
+            help="Built-in seam (curved-panel, straight, saddle) or a seam CSV file.",
+        )(f)
+        return robot_option(f)
+
+    return deco
+
+
+def spec_from_options(opts: dict) -> ProblemSpec:
+    """Pop the case options from a command's keyword arguments and check them."""
+    o = {k: opts.pop(k) for k in _CASE_KEYS if k in opts}
+    if o["spacing"] is not None and not (math.isfinite(o["spacing"]) and o["spacing"] > 0):
+        raise click.BadParameter(f"must be > 0 mm, got {o['spacing']}", param_hint="--spacing")
+    if not math.isfinite(o["tilt"]):
+        raise click.BadParameter("must be finite", param_hint="--tilt")
+    force = make_force(o["F_d"], o["F_r"], o["F_l"])
+    Cell(True, o["keepout_radius"], o["keepout_height"])  # validates
+    bounds = PAPER_BOUNDS
+    for var, lo, hi in o.get("bound", ()):
+        bounds = bounds.with_range(var, lo, hi)
+    for var, value in o.get("fix", ()):
+        bounds = bounds.with_fixed(var, value)
+    Bounds(bounds.lower, bounds.upper)  # validates
+    return ProblemSpec(
+        robot=o["robot_spec"],
+        seam=o["seam_spec"],
+        spacing_mm=o["spacing"],
+        seam_unit=o["seam_unit"],
+        tilt_deg=o["tilt"],
+        F_d=force.F_d,
+        F_r=force.F_r,
+        F_l=force.F_l,
+        cell=not o["no_cell"],
+        keepout_radius=o["keepout_radius"],
+        keepout_height=o["keepout_height"],
+        configuration=o["configuration"],
+        lower=bounds.lower,
+        upper=bounds.upper,
+    )

@@ -1,0 +1,73 @@
+"""A placement case as the user states it (names, files, user units), rebuilt anywhere.
+
+`ProblemSpec` is small, picklable and JSON-friendly: a study ships it to worker processes
+or a Dask cluster and records it in every results file.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+from weldplace.cell.cell import Cell
+from weldplace.cell.placement import PAPER_BOUNDS, Bounds
+from weldplace.objective.problem import DEFAULT_MAX_STEP_DEG, Problem
+from weldplace.robot.ik import DEFAULT_CONFIGURATION
+from weldplace.robot.model import DEFAULT_ROBOT, load_robot
+from weldplace.seams.builtin import DEFAULT_SEAM
+from weldplace.seams.csvfile import load_seam
+from weldplace.stability.indices import PAPER_FORCE, WeldForce
+
+
+@dataclass(frozen=True)
+class ProblemSpec:
+    """Robot, seam, force, cell, configuration and bounds, in user units.
+
+    ``spacing_mm`` None keeps the seam's own spacing; ``tilt_deg`` leans the spindle.
+    Bounds are [m, m, m, °, °, °].
+    """
+
+    robot: str = DEFAULT_ROBOT
+    seam: str = DEFAULT_SEAM
+    spacing_mm: float | None = None
+    seam_unit: str | None = None
+    tilt_deg: float = 0.0
+    F_d: float = PAPER_FORCE.F_d
+    F_r: float = PAPER_FORCE.F_r
+    F_l: float = PAPER_FORCE.F_l
+    cell: bool = True
+    keepout_radius: float = Cell.keepout_radius
+    keepout_height: float = Cell.keepout_height
+    configuration: str = DEFAULT_CONFIGURATION
+    lower: tuple[float, ...] = PAPER_BOUNDS.lower
+    upper: tuple[float, ...] = PAPER_BOUNDS.upper
+    max_step_deg: float = DEFAULT_MAX_STEP_DEG
+
+    def build(self) -> Problem:
+        """The `Problem` this spec describes (files read, units converted to SI)."""
+        seam = load_seam(
+            self.seam,
+            spacing=None if self.spacing_mm is None else self.spacing_mm * 1e-3,
+            tilt=math.radians(self.tilt_deg),
+            unit=self.seam_unit,
+        )
+        return Problem(
+            robot=load_robot(self.robot),
+            seam=seam,
+            force=WeldForce(self.F_d, self.F_r, self.F_l),
+            cell=Cell(self.cell, self.keepout_radius, self.keepout_height),
+            configuration=self.configuration,
+            bounds=Bounds(self.lower, self.upper),
+            max_step_deg=self.max_step_deg,
+        )
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d["lower"], d["upper"] = list(self.lower), list(self.upper)
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> ProblemSpec:
+        d = dict(d)
+        d["lower"], d["upper"] = tuple(d["lower"]), tuple(d["upper"])
+        return cls(**d)

@@ -1,0 +1,136 @@
+"""Dynamic dual particle swarm optimisation (DDPSO), Section 4.2.2 and Figure 12.
+
+Two independent swarms share a constant total of N particles: the exploiter (starts with
+all N) and the explorer (starts empty).
+
+1. When the exploiter's best has not improved for ``T_s`` iterations, the explorer is
+   activated with ``ΔN`` fresh particles spread uniformly over the whole domain, taken
+   from the exploiter (its worst particles by personal best).
+2. When both have stagnated for ``T_s`` iterations:
+   * explorer worse than exploiter: the explorer is re-initialised with ``ΔN`` more
+     particles than before (the exploiter shrinks, never below ``N_min``);
+   * explorer better: the roles swap. The explorer becomes the exploiter with all N
+     particles (the old exploiter's particles join it, personal bests kept) and a new,
+     empty explorer waits for the next stagnation.
+
+The paper gives no values for ``T_s``, ``ΔN``, ``N_min``; the defaults come from the
+experiment in ``benchmarks/tune_ddpso.py`` (see its docstring for the figures).
+Movement, clamping and walls follow the PSO family's rule (`optimize.pso`). Both swarms
+are evaluated in one batch each iteration.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from weldplace.errors import InputError
+from weldplace.optimize.base import Objective, Optimizer
+from weldplace.optimize.pso import Swarm
+
+
+class DDPSO(Optimizer):
+    """Dynamic dual PSO; swarm constants default to the paper's (N 50, w 0.5, c 0.5)."""
+
+    name = "ddpso"
+
+    def __init__(
+        self,
+        n_particles: int = 50,
+        w: float = 0.5,
+        c1: float = 0.5,
+        c2: float = 0.5,
+        vmax_frac: float = 0.2,
+        T_s: int = 10,
+        delta_n: int = 10,
+        n_min: int = 10,
+    ):
+        if not 0 < delta_n < n_particles or not 0 < n_min <= n_particles - delta_n:
+            raise InputError(
+                f"DDPSO needs 0 < ΔN < N and 0 < N_min ≤ N − ΔN (N={n_particles}, "
+                f"ΔN={delta_n}, N_min={n_min})"
+            )
+        if T_s < 1:
+            raise InputError(f"DDPSO needs T_s ≥ 1 iteration, got {T_s}")
+        self.n_particles = n_particles
+        self.w = w
+        self.c1 = c1
+        self.c2 = c2
+        self.vmax_frac = vmax_frac
+        self.T_s = T_s
+        self.delta_n = delta_n
+        self.n_min = n_min
+
+    def _run(self, obj: Objective, rng: np.random.Generator) -> int:
+        state = DualSwarmState(self, obj, rng)
+        nit = 0
+        while True:
+            state.iterate()
+            nit += 1
+
+
+class DualSwarmState:
+    """The bookkeeping of one DDPSO run, one `iterate` per iteration (tested step by step)."""
+
+    def __init__(self, opt: DDPSO, obj: Objective, rng: np.random.Generator):
+        self.opt, self.obj, self.rng = opt, obj, rng
+        self.exploit = Swarm(obj.uniform(rng, opt.n_particles))
+        self.explore = Swarm(np.empty((0, obj.dim)))
+        self.explore_size = 0  # ΔN·k of the current explorer (0 = inactive)
+        self.stall_exploit = 0
+        self.stall_explore = 0
+        self.events: list[tuple[int, str]] = []
+        self._evaluate(first=True)
+
+    @property
+    def total(self) -> int:
+        return self.exploit.size + self.explore.size
+
+    def _evaluate(self, first: bool = False) -> tuple[bool, bool]:
+        X = np.concatenate([self.exploit.X, self.explore.X])
+        f = self.obj(X)
+        k = self.exploit.size
+        up1 = self.exploit.tell(f[:k])
+        up2 = self.explore.tell(f[k:]) if len(f) > k else False
+        h = self.obj.history
+        h.log("exploit_best", self.exploit.best_f)
+        h.log("explore_best", self.explore.best_f)
+        h.log("exploit_size", self.exploit.size)
+        h.log("explore_size", self.explore.size)
+        return up1, up2
+
+    def _fresh_explorer(self, size: int) -> None:
+        """Explorer with ``size`` uniform particles; the exploiter gives up particles to
+        keep the total at N (its worst by personal best)."""
+        give = self.exploit.size - (self.opt.n_particles - size)
+        if give > 0:
+            worst = np.argsort(self.exploit.Pf)[::-1][:give]
+            self.exploit.take(worst)
+        self.explore = Swarm(self.obj.uniform(self.rng, size))
+        self.explore_size = size
+        self.stall_explore = 0
+
+    def iterate(self) -> None:
+        o = self.opt
+        lo, hi = self.obj.lo, self.obj.hi
+        self.exploit.move(self.rng, lo, hi, o.w, o.c1, o.c2, o.vmax_frac)
+        self.explore.move(self.rng, lo, hi, o.w, o.c1, o.c2, o.vmax_frac)
+        up1, up2 = self._evaluate()
+        self.stall_exploit = 0 if up1 else self.stall_exploit + 1
+        self.stall_explore = 0 if up2 else self.stall_explore + 1
+        n_it = len(self.obj.history.nfev)
+        if self.explore_size == 0:
+            if self.stall_exploit >= o.T_s:
+                self._fresh_explorer(o.delta_n)
+                self.events.append((n_it, "activate"))
+        elif self.stall_exploit >= o.T_s and self.stall_explore >= o.T_s:
+            if self.explore.best_f < self.exploit.best_f:
+                self.explore.add(self.exploit)
+                self.exploit, self.explore = self.explore, Swarm(np.empty((0, self.obj.dim)))
+                self.explore_size = 0
+                self.stall_exploit = 0
+                self.events.append((n_it, "swap"))
+            else:
+                size = min(self.explore_size + o.delta_n, o.n_particles - o.n_min)
+                self._fresh_explorer(size)
+                self.events.append((n_it, f"reinit {size}"))
+        assert self.total == o.n_particles

@@ -1,0 +1,1 @@
+"""Runs and studies: one optimisation, many seeds × methods, statistics."""

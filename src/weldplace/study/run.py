@@ -1,0 +1,105 @@
+"""One optimisation of one placement problem, recorded with everything needed to repeat it."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from weldplace import __version__
+from weldplace.errors import InputError
+from weldplace.objective.problem import Evaluation, Problem
+from weldplace.optimize import METHODS
+from weldplace.optimize.base import OptimizeResult
+from weldplace.robot.ik import CONFIGURATIONS
+
+DEFAULT_METHOD = "de"
+PAPER_BUDGET = 25_000  # N · G_k = 50 × 500
+
+
+def make_optimizer(method: str, settings: dict | None = None):
+    """An optimizer by name with explicit settings; unknown names or keys are errors."""
+    if method not in METHODS:
+        raise InputError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}")
+    try:
+        return METHODS[method](**(settings or {}))
+    except TypeError as exc:
+        raise InputError(f"method {method}: {exc}") from None
+
+
+def s_p_of(fitness) -> float | None:
+    """S_P of a Deb fitness value: ``−f`` where feasible (f ≤ 0), else None."""
+    f = float(fitness)
+    return -f if f <= 0.0 else None
+
+
+@dataclass
+class PlacementRun:
+    result: OptimizeResult
+    evaluation: Evaluation  #: the best placement, evaluated (batch of one)
+    elapsed_s: float
+    settings: dict
+
+    @property
+    def feasible(self) -> bool:
+        return bool(self.evaluation.feasible[0])
+
+    @property
+    def S_P(self) -> float | None:
+        return float(self.evaluation.S_P[0]) if self.feasible else None
+
+    def record(self) -> dict:
+        """JSON-ready summary: placement, S_P, feasibility, nfev, history, settings."""
+        r, ev = self.result, self.evaluation
+        hist = {
+            "nfev": [int(n) for n in r.history.nfev],
+            "S_P": [s_p_of(f) for f in r.history.best],
+        }
+        for key, values in r.history.extra.items():
+            hist[key] = [(s_p_of(v) if key.endswith("_best") else int(v)) for v in values]
+        return {
+            "method": r.method,
+            "seed": r.seed,
+            "placement": [float(v) for v in r.x],
+            "S_P": self.S_P,
+            "feasible": self.feasible,
+            "fitness": float(r.fun),
+            "nfev": int(r.nfev),
+            "nit": int(r.nit),
+            "message": r.message,
+            "configuration": CONFIGURATIONS[int(ev.configuration[0])],
+            "ik_violations": int(ev.ik_violations[0]),
+            "cell_violation": float(ev.cell_violation[0]),
+            "elapsed_s": self.elapsed_s,
+            "settings": self.settings,
+            "version": __version__,
+            "history": hist,
+        }
+
+
+def optimize_placement(
+    problem: Problem,
+    method: str = DEFAULT_METHOD,
+    seed: int = 0,
+    budget: int = PAPER_BUDGET,
+    settings: dict | None = None,
+    callback=None,
+) -> PlacementRun:
+    """Search the placement that maximises S_P under Deb's rules, within ``budget`` evaluations."""
+    opt = make_optimizer(method, settings)
+    t0 = time.perf_counter()
+    res = opt.minimize(
+        lambda X: problem.evaluate(X).fitness,
+        problem.bounds.lo,
+        problem.bounds.hi,
+        budget,
+        seed,
+        callback,
+    )
+    elapsed = time.perf_counter() - t0
+    return PlacementRun(res, problem.evaluate(res.x), elapsed, opt.settings())
+
+
+def rebuild_x(record: dict) -> np.ndarray:
+    return np.array(record["placement"], dtype=float)
