@@ -9,8 +9,9 @@ front/up/noflip. Score of a setting: its mean S_P on each case divided by the be
 any run of the grid found there, averaged over the two cases. Prints every setting,
 best first; the last line names the winner.
 
-Result on this 2-core machine (10 seeds per case, 2026-12-14): see the module
-docstring of `weldplace.optimize.ddpso` and the closing note of the optimizer issue.
+Result on this 2-core machine (10 seeds per case, 480 runs in 117 s, 2026-12-14): winner
+T_s = 10, ΔN = 20, N_min = 10 with score 0.858 (curved-panel mean S_P 428.6, saddle 154.7);
+the old guess T_s = ΔN = N_min = 10 scored 0.808, T_s = 40 at best 0.797.
 """
 
 from __future__ import annotations
@@ -38,18 +39,14 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--jobs", type=int, default=2)
     args = ap.parse_args()
-    tasks = [
-        (case, i, s)
-        for case in CASES
-        for i in range(len(GRID))
-        for s in range(args.seeds)
-    ]
+    tasks = [(case, i, s) for case in CASES for i in range(len(GRID)) for s in range(args.seeds)]
     t0 = time.perf_counter()
     ctx = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(args.jobs, mp_context=ctx, initializer=_worker_init) as pool:
         futures = [
-            pool.submit(_run_task, CASES[c].to_dict(), "ddpso", run_seed(0, "ddpso", s), 25_000,
-                        GRID[i])
+            pool.submit(
+                _run_task, CASES[c].to_dict(), "ddpso", run_seed(0, "ddpso", s), 25_000, GRID[i]
+            )
             for c, i, s in tasks
         ]
         values = [f.result()["S_P"] or 0.0 for f in futures]
@@ -59,10 +56,14 @@ def main() -> None:
     best = {c: sp[c].max() for c in CASES}
     score = np.mean([sp[c].mean(axis=1) / best[c] for c in CASES], axis=0)
     order = np.argsort(-score)
-    print(f"{len(tasks)} runs in {time.perf_counter() - t0:.0f} s; best S_P found: "
-          + ", ".join(f"{c} {best[c]:.2f}" for c in CASES))
-    print(f"{'T_s':>4}{'ΔN':>4}{'N_min':>6}{'score':>8}"
-          + "".join(f"{c + ' mean':>20}{'std':>8}" for c in CASES))
+    print(
+        f"{len(tasks)} runs in {time.perf_counter() - t0:.0f} s; best S_P found: "
+        + ", ".join(f"{c} {best[c]:.2f}" for c in CASES)
+    )
+    print(
+        f"{'T_s':>4}{'ΔN':>4}{'N_min':>6}{'score':>8}"
+        + "".join(f"{c + ' mean':>20}{'std':>8}" for c in CASES)
+    )
     for i in order:
         g = GRID[i]
         row = f"{g['T_s']:>4}{g['delta_n']:>4}{g['n_min']:>6}{score[i]:>8.4f}"

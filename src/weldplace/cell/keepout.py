@@ -9,6 +9,12 @@ import numpy as np
 from numba import njit
 
 
+@njit(cache=True, inline="always")
+def _turn(o, a, b):
+    """z of (a − o) × (b − o): > 0 for a left turn."""
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+
 @njit(cache=True)
 def _hull_distance(pts, m):
     """Distance [m] from the origin to the convex hull of the first ``m`` 2-D points."""
@@ -17,27 +23,13 @@ def _hull_distance(pts, m):
     hull = np.empty((2 * m + 1, 2))
     h = 0
     for i in range(m):  # lower hull
-        while (
-            h >= 2
-            and (
-                (hull[h - 1, 0] - hull[h - 2, 0]) * (P[i, 1] - hull[h - 2, 1])
-                - (hull[h - 1, 1] - hull[h - 2, 1]) * (P[i, 0] - hull[h - 2, 0])
-            )
-            <= 0.0
-        ):
+        while h >= 2 and _turn(hull[h - 2], hull[h - 1], P[i]) <= 0.0:
             h -= 1
         hull[h] = P[i]
         h += 1
     lower = h + 1
     for i in range(m - 2, -1, -1):  # upper hull
-        while (
-            h >= lower
-            and (
-                (hull[h - 1, 0] - hull[h - 2, 0]) * (P[i, 1] - hull[h - 2, 1])
-                - (hull[h - 1, 1] - hull[h - 2, 1]) * (P[i, 0] - hull[h - 2, 0])
-            )
-            <= 0.0
-        ):
+        while h >= lower and _turn(hull[h - 2], hull[h - 1], P[i]) <= 0.0:
             h -= 1
         hull[h] = P[i]
         h += 1

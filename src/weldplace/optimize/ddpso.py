@@ -13,8 +13,14 @@ all N) and the explorer (starts empty).
      particles (the old exploiter's particles join it, personal bests kept) and a new,
      empty explorer waits for the next stagnation.
 
-The paper gives no values for ``T_s``, ``ΔN``, ``N_min``; the defaults come from the
-experiment in ``benchmarks/tune_ddpso.py`` (see its docstring for the figures).
+The paper gives no values for ``T_s``, ``ΔN``, ``N_min``. The defaults (T_s = 10
+iterations, ΔN = 20 particles, N_min = 10 particles) won the grid of
+``benchmarks/tune_ddpso.py``: T_s ∈ {5, 10, 20, 40} × ΔN ∈ {5, 10, 20} × N_min ∈ {10, 20},
+paper swarm and budget, 10 seeds on each of curved-panel and saddle, scored by mean S_P
+relative to the best found per case (0.858 against 0.808 for T_s = ΔN = N_min = 10 and
+0.797 for T_s = 40). A freshly initialised explorer is evaluated where it starts before
+it moves; its first evaluation counts as an improvement, so "stagnated for T_s" means
+T_s iterations after that.
 Movement, clamping and walls follow the PSO family's rule (`optimize.pso`). Both swarms
 are evaluated in one batch each iteration.
 """
@@ -24,11 +30,11 @@ from __future__ import annotations
 import numpy as np
 
 from weldplace.errors import InputError
-from weldplace.optimize.base import Objective, Optimizer
-from weldplace.optimize.pso import Swarm
+from weldplace.optimize.base import Objective
+from weldplace.optimize.pso import PSO, Swarm
 
 
-class DDPSO(Optimizer):
+class DDPSO(PSO):
     """Dynamic dual PSO; swarm constants default to the paper's (N 50, w 0.5, c 0.5)."""
 
     name = "ddpso"
@@ -41,7 +47,7 @@ class DDPSO(Optimizer):
         c2: float = 0.5,
         vmax_frac: float = 0.2,
         T_s: int = 10,
-        delta_n: int = 10,
+        delta_n: int = 20,
         n_min: int = 10,
     ):
         if not 0 < delta_n < n_particles or not 0 < n_min <= n_particles - delta_n:
@@ -51,11 +57,7 @@ class DDPSO(Optimizer):
             )
         if T_s < 1:
             raise InputError(f"DDPSO needs T_s ≥ 1 iteration, got {T_s}")
-        self.n_particles = n_particles
-        self.w = w
-        self.c1 = c1
-        self.c2 = c2
-        self.vmax_frac = vmax_frac
+        super().__init__(n_particles, w, c1, c2, vmax_frac)
         self.T_s = T_s
         self.delta_n = delta_n
         self.n_min = n_min

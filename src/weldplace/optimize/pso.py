@@ -38,8 +38,11 @@ class Swarm:
         return self.P[int(np.argmin(self.Pf))]
 
     def move(self, rng, lo, hi, w, c1, c2, vmax_frac) -> None:
-        """One velocity and position update (Eq. 23–24) with clamping and absorbing walls."""
-        if self.size == 0:
+        """One velocity and position update (Eq. 23–24) with clamping and absorbing walls.
+
+        Particles not yet evaluated (a fresh swarm) stay where they are.
+        """
+        if self.size == 0 or np.all(np.isinf(self.Pf)):
             return
         r1, r2 = rng.random(self.X.shape), rng.random(self.X.shape)
         g = self.best_x
