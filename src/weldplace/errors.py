@@ -19,3 +19,7 @@ class SeamError(WeldplaceError, ValueError):
 
 class InputError(WeldplaceError, ValueError):
     """A command-line or API argument is out of range or inconsistent."""
+
+
+class VibrationError(WeldplaceError, ValueError):
+    """An accelerometer recording or its analysis settings are unusable."""

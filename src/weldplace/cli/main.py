@@ -33,11 +33,13 @@ def _register() -> None:
     from weldplace.cli.evaluate import evaluate
     from weldplace.cli.optimize import optimize
     from weldplace.cli.study import study
+    from weldplace.cli.vibration import vibration
 
     cli.add_command(directions)
     cli.add_command(evaluate)
     cli.add_command(optimize)
     cli.add_command(study)
+    cli.add_command(vibration)
 
 
 _register()

@@ -1,0 +1,244 @@
+"""``weldplace vibration``: the paper's Section 2 analysis of an accelerometer recording."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+import numpy as np
+
+from weldplace.cli.common import emit_json, json_option
+from weldplace.errors import VibrationError
+from weldplace.objective.report import write_text_atomic
+from weldplace.vibration.analysis import (
+    DEFAULT_HARMONICS,
+    DEFAULT_LOWPASS_HZ,
+    DEFAULT_SPINDLE_BAND,
+    amplitude_spectrum,
+    analyse,
+    lowpass,
+)
+from weldplace.vibration.recording import UNITS, read_recording
+
+
+@click.command()
+@click.argument("file", required=False, type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--demo", is_flag=True, help="Analyse a synthetic recording like the paper's.")
+@click.option(
+    "--fs",
+    type=click.FloatRange(min=0, min_open=True),
+    default=None,
+    metavar="HZ",
+    help="Sampling rate [Hz] when the file has no time column (the paper: 25000).",
+)
+@click.option(
+    "--rpm",
+    type=click.FloatRange(min=0, min_open=True),
+    default=None,
+    help="Spindle speed [rpm]; the fundamental rpm/60 is refined to the nearby peak.",
+)
+@click.option(
+    "--window",
+    "windows",
+    type=(str, float, float),
+    multiple=True,
+    metavar="NAME START END",
+    help="Analysis window [s], e.g. --window idle 2 7 --window weld 40 45. The first "
+    "is the reference for % changes. Default: suggested from the moving RMS.",
+)
+@click.option(
+    "--columns",
+    type=(str, str, str),
+    default=None,
+    metavar="X Y Z",
+    help="Acceleration columns by name or 1-based position (default x y z).",
+)
+@click.option(
+    "--time-column",
+    default="auto",
+    show_default=True,
+    metavar="NAME|none",
+    help="Time column [s] of a CSV; 'none' to use --fs.",
+)
+@click.option(
+    "--unit",
+    type=click.Choice(list(UNITS)),
+    default="g",
+    show_default=True,
+    help="Unit of the acceleration columns.",
+)
+@click.option(
+    "--lowpass",
+    "lowpass_hz",
+    type=float,
+    default=DEFAULT_LOWPASS_HZ,
+    show_default=True,
+    metavar="HZ",
+    help="Zero-phase low-pass cut-off [Hz].",
+)
+@click.option(
+    "--spindle-band",
+    type=(float, float),
+    default=DEFAULT_SPINDLE_BAND,
+    show_default=True,
+    metavar="LO HI",
+    help="The spindle's own band [Hz].",
+)
+@click.option(
+    "--harmonics",
+    "n_harmonics",
+    type=click.IntRange(1, 50),
+    default=DEFAULT_HARMONICS,
+    show_default=True,
+    help="Harmonics to report.",
+)
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    metavar="DIR",
+    help="Write analysis.json and the figures (PNG and SVG) here.",
+)
+@json_option
+def vibration(
+    file,
+    demo,
+    fs,
+    rpm,
+    windows,
+    columns,
+    time_column,
+    unit,
+    lowpass_hz,
+    spindle_band,
+    n_harmonics,
+    out_dir,
+    as_json,
+):
+    """RMS per window and its % change, spectra, spindle harmonics, low-passed waveform.
+
+    Reads CSV (a time column or --fs) or LabVIEW TDMS. Accelerations in g (or m/s²).
+    """
+    if demo == (file is not None):
+        raise click.UsageError("give a recording FILE or --demo (not both)")
+    if demo:
+        from weldplace.vibration.demo import RPM, demo_recording
+
+        rec = demo_recording()
+        rpm = rpm or RPM
+    else:
+        rec = read_recording(
+            file,
+            fs=fs,
+            columns=list(columns) if columns else None,
+            unit=unit,
+            time_column=None if time_column.lower() == "none" else time_column,
+        )
+    win = {}
+    for name, start, end in windows:
+        if name in win:
+            raise VibrationError(f"window {name!r} given twice")
+        if not end > start:
+            raise VibrationError(f"window {name!r}: end {end:g} s must follow start {start:g} s")
+        win[name] = (start, end)
+    res = analyse(
+        rec,
+        win or None,
+        rpm,
+        n_harmonics=n_harmonics,
+        lowpass_hz=lowpass_hz,
+        spindle_band=tuple(spindle_band),
+    )
+    doc = {
+        "source": rec.source,
+        "fs": rec.fs,
+        "duration_s": rec.duration,
+        "rpm": rpm,
+        "lowpass_hz": lowpass_hz,
+        "spindle_band_hz": list(spindle_band),
+        "windows_suggested": not win,
+        "windows": {n: w.to_dict() for n, w in res["windows"].items()},
+        "changes": res["changes"],
+    }
+    if out_dir is not None:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        write_text_atomic(out_dir / "analysis.json", json.dumps(doc, indent=2) + "\n")
+        figures = _figures(rec, res, lowpass_hz, out_dir)
+        doc["figures"] = figures
+    if as_json:
+        emit_json(doc)
+        return
+    click.echo(_table(doc))
+    if out_dir is None:
+        click.echo("\n(add --out DIR for analysis.json and figures)")
+    else:
+        click.echo("\nfigures: " + ", ".join(doc["figures"]))
+
+
+def _table(doc: dict) -> str:
+    lines = [
+        f"{doc['source']}: {doc['duration_s']:.1f} s at {doc['fs']:g} Hz"
+        + (", windows suggested from the moving RMS" if doc["windows_suggested"] else "")
+    ]
+    lines.append(f"{'window':<10}{'start–end [s]':>16}{'RMS x':>9}{'RMS y':>9}{'RMS z':>9}   [g]")
+    for name, w in doc["windows"].items():
+        r = w["rms"]
+        lines.append(
+            f"{name:<10}{w['start']:>8.2f}–{w['end']:<7.2f}{r[0]:>9.3f}{r[1]:>9.3f}{r[2]:>9.3f}"
+        )
+    for key, ch in doc["changes"].items():
+        lines.append(f"{key:<26}{ch[0]:>+8.1f}%{ch[1]:>+8.1f}%{ch[2]:>+8.1f}%")
+    for name, w in doc["windows"].items():
+        if w["fundamental_hz"]:
+            lines.append(f"\n{name}: spindle fundamental {w['fundamental_hz']:.2f} Hz")
+            lines.append(f"  {'order':<6}{'freq [Hz]':>10}{'x [g]':>9}{'y [g]':>9}{'z [g]':>9}")
+            for h in w["harmonics"]:
+                a = h["amplitude"]
+                lines.append(
+                    f"  {h['order']:<6}{h['freq_hz']:>10.2f}{a[0]:>9.4f}{a[1]:>9.4f}{a[2]:>9.4f}"
+                )
+        wb, sb = w["welding_band_rms"], w["spindle_band_rms"]
+        lines.append(
+            f"{name}: welding band (< {doc['lowpass_hz']:g} Hz) RMS "
+            + " / ".join(f"{v:.3f}" for v in wb)
+            + " g"
+            + (
+                ""
+                if sb is None
+                else ";  spindle band "
+                f"{doc['spindle_band_hz'][0]:g}–{doc['spindle_band_hz'][1]:g} Hz RMS "
+                + " / ".join(f"{v:.3f}" for v in sb)
+                + " g"
+            )
+        )
+    return "\n".join(lines)
+
+
+def _figures(rec, res, cutoff, out_dir: Path) -> list[str]:
+    from weldplace.plots.vibration import signal_figure, spectrum_figure, waveform_figure
+
+    spans = {n: (w.start, w.end) for n, w in res["windows"].items()}
+    spectra = {n: amplitude_spectrum(rec.window(*spans[n]), rec.fs) for n in spans}
+    harm = {n: w.harmonics for n, w in res["windows"].items() if w.harmonics}
+    waves = {}
+    for n, (s, e) in spans.items():
+        x = lowpass(rec.window(s, e), rec.fs, cutoff)
+        k = min(len(x), int(0.2 * rec.fs))
+        waves[n] = (s + np.arange(k) / rec.fs, x[:k])
+    figs = {
+        "signal": signal_figure(rec.time, rec.data, spans),
+        "spectrum_0-300Hz": spectrum_figure(
+            spectra, 300.0, harm, title="Amplitude spectrum, 0–300 Hz"
+        ),
+        "spectrum_full": spectrum_figure(spectra, None, title="Amplitude spectrum, full band"),
+        "lowpass": waveform_figure(waves, cutoff),
+    }
+    names = []
+    for name, fig in figs.items():
+        for ext in ("png", "svg"):
+            path = out_dir / f"vibration_{name}.{ext}"
+            fig.savefig(path, dpi=110)
+            names.append(str(path))
+    return names

@@ -1,0 +1,1 @@
+"""Vibration analysis of accelerometer recordings (the paper's Section 2)."""
