@@ -9,9 +9,11 @@ front/up/noflip. Score of a setting: its mean S_P on each case divided by the be
 any run of the grid found there, averaged over the two cases. Prints every setting,
 best first; the last line names the winner.
 
-Result on this 2-core machine (10 seeds per case, 480 runs in 117 s, 2026-12-14): winner
-T_s = 10, ΔN = 20, N_min = 10 with score 0.858 (curved-panel mean S_P 428.6, saddle 154.7);
-the old guess T_s = ΔN = N_min = 10 scored 0.808, T_s = 40 at best 0.797.
+Result on this 2-core machine (10 seeds per case, 480 runs in 143 s, 2026-12-14, with the
+relative stagnation tolerance 1e-4): winner T_s = 5, ΔN = 20, N_min = 10, score 0.883
+(curved-panel mean S_P 492.9, saddle 180.8); T_s = 10 at best 0.833, T_s = 40 at best
+0.828. Without the tolerance (any round-off gain counted as progress) the best setting
+scored 0.858 with curved-panel mean 428.6.
 """
 
 from __future__ import annotations

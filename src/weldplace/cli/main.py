@@ -32,6 +32,7 @@ def _register() -> None:
     from weldplace.cli.directions import directions
     from weldplace.cli.evaluate import evaluate
     from weldplace.cli.optimize import optimize
+    from weldplace.cli.report import landscape, report
     from weldplace.cli.study import study
     from weldplace.cli.vibration import vibration
 
@@ -40,6 +41,8 @@ def _register() -> None:
     cli.add_command(optimize)
     cli.add_command(study)
     cli.add_command(vibration)
+    cli.add_command(report)
+    cli.add_command(landscape)
 
 
 _register()

@@ -100,3 +100,55 @@ def _fmt(v) -> str:
     if isinstance(v, float):
         return f"{v:.9g}"
     return str(v)
+
+
+def ellipsoid_at(problem: Problem, ev: Evaluation, i: int, k: int = 0) -> dict:
+    """Stiffness ellipsoid (Eq. 10–12) at seam point ``i`` of placement ``k`` of ``ev``:
+    semi-axes [N/µm] weakest first, their directions (columns), the unit force direction
+    in the base frame and L_e [N/µm] along it."""
+    from weldplace.robot.kinematics import fkine_all, jacob0_from_frames
+    from weldplace.stability.indices import compliance, directional_stiffness, stiffness_ellipsoid
+
+    q = ev.q[k, i]
+    if np.any(np.isnan(q)):
+        raise ValueError(f"seam point {i + 1} is out of reach: no ellipsoid")
+    frames = fkine_all(problem.robot, q)
+    C = compliance(jacob0_from_frames(frames), problem.robot.stiffness)
+    axes, dirs = stiffness_ellipsoid(C)
+    F_b = frames[6, :3, :3] @ problem.force.tool_vector
+    return {
+        "point": i + 1,
+        "axes": axes,
+        "directions": dirs,
+        "force_dir": F_b / np.linalg.norm(F_b),
+        "L_e": float(directional_stiffness(C, F_b)),
+        "tcp": frames[6, :3, 3],
+    }
+
+
+def robot_chains(problem: Problem, ev: Evaluation, points, k: int = 0) -> list[np.ndarray]:
+    """Joint origins and TCP ``(8, 3)`` [m] of the robot at each seam point in ``points``
+    (base origin first), for drawing the arm."""
+    from weldplace.robot.kinematics import fkine_all
+
+    out = []
+    for i in points:
+        q = ev.q[k, i]
+        if np.any(np.isnan(q)):
+            continue
+        frames = fkine_all(problem.robot, q)
+        out.append(np.vstack([np.zeros(3), frames[:, :3, 3]]))
+    return out
+
+
+def placed_geometry(problem: Problem, P: np.ndarray) -> dict:
+    """Seam points ``(n, 3)`` and fixture box corners ``(8, 3)`` (or None) in the base frame."""
+    from weldplace.cell.placement import placement_pose
+
+    T = placement_pose(np.asarray(P, dtype=float))
+    out = {"seam": problem.seam.points @ T[:3, :3].T + T[:3, 3], "box": None}
+    if problem.seam.fixture is not None:
+        lo, hi = problem.seam.fixture
+        corners = np.array([[(lo, hi)[(c >> a) & 1][a] for a in range(3)] for c in range(8)])
+        out["box"] = corners @ T[:3, :3].T + T[:3, 3]
+    return out

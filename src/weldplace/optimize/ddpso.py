@@ -3,7 +3,8 @@
 Two independent swarms share a constant total of N particles: the exploiter (starts with
 all N) and the explorer (starts empty).
 
-1. When the exploiter's best has not improved for ``T_s`` iterations, the explorer is
+1. When the exploiter's best has not improved (by more than ``stall_tol``, relative) for
+   ``T_s`` iterations, the explorer is
    activated with ``ΔN`` fresh particles spread uniformly over the whole domain, taken
    from the exploiter (its worst particles by personal best).
 2. When both have stagnated for ``T_s`` iterations:
@@ -13,14 +14,17 @@ all N) and the explorer (starts empty).
      particles (the old exploiter's particles join it, personal bests kept) and a new,
      empty explorer waits for the next stagnation.
 
-The paper gives no values for ``T_s``, ``ΔN``, ``N_min``. The defaults (T_s = 10
-iterations, ΔN = 20 particles, N_min = 10 particles) won the grid of
-``benchmarks/tune_ddpso.py``: T_s ∈ {5, 10, 20, 40} × ΔN ∈ {5, 10, 20} × N_min ∈ {10, 20},
-paper swarm and budget, 10 seeds on each of curved-panel and saddle, scored by mean S_P
-relative to the best found per case (0.858 against 0.808 for T_s = ΔN = N_min = 10 and
-0.797 for T_s = 40). A freshly initialised explorer is evaluated where it starts before
-it moves; its first evaluation counts as an improvement, so "stagnated for T_s" means
-T_s iterations after that.
+The paper gives no values for ``T_s``, ``ΔN``, ``N_min`` nor says what "stagnated"
+means. Here a swarm stagnates while its best improves by no more than ``stall_tol``
+(1e-4, relative) per iteration: without that, a swarm creeping up by round-off never
+counts as stagnant and the explorer starts late. The defaults T_s = 5 iterations,
+ΔN = 20 and N_min = 10 particles won the grid of ``benchmarks/tune_ddpso.py``
+(T_s ∈ {5, 10, 20, 40} × ΔN ∈ {5, 10, 20} × N_min ∈ {10, 20}, paper swarm and budget,
+10 seeds on each of curved-panel and saddle, scored by mean S_P relative to the best
+found per case): score 0.883, against 0.833 for T_s = 10 and at best 0.828 for
+T_s = 40. A freshly initialised explorer is evaluated where it starts before it moves;
+its first evaluation counts as an improvement, so "stagnated for T_s" means T_s
+iterations after that.
 Movement, clamping and walls follow the PSO family's rule (`optimize.pso`). Both swarms
 are evaluated in one batch each iteration.
 """
@@ -46,9 +50,10 @@ class DDPSO(PSO):
         c1: float = 0.5,
         c2: float = 0.5,
         vmax_frac: float = 0.2,
-        T_s: int = 10,
+        T_s: int = 5,
         delta_n: int = 20,
         n_min: int = 10,
+        stall_tol: float = 1e-4,
     ):
         if not 0 < delta_n < n_particles or not 0 < n_min <= n_particles - delta_n:
             raise InputError(
@@ -61,6 +66,7 @@ class DDPSO(PSO):
         self.T_s = T_s
         self.delta_n = delta_n
         self.n_min = n_min
+        self.stall_tol = stall_tol
 
     def _run(self, obj: Objective, rng: np.random.Generator) -> int:
         state = DualSwarmState(self, obj, rng)
@@ -91,8 +97,9 @@ class DualSwarmState:
         X = np.concatenate([self.exploit.X, self.explore.X])
         f = self.obj(X)
         k = self.exploit.size
-        up1 = self.exploit.tell(f[:k])
-        up2 = self.explore.tell(f[k:]) if len(f) > k else False
+        tol = self.opt.stall_tol
+        up1 = self.exploit.tell(f[:k], tol)
+        up2 = self.explore.tell(f[k:], tol) if len(f) > k else False
         h = self.obj.history
         h.log("exploit_best", self.exploit.best_f)
         h.log("explore_best", self.explore.best_f)

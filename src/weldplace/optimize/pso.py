@@ -54,17 +54,19 @@ class Swarm:
         self.X = np.clip(X, lo, hi)
         self.V = np.where(out, 0.0, V)
 
-    def tell(self, f: np.ndarray) -> bool:
+    def tell(self, f: np.ndarray, rel_tol: float = 0.0) -> bool:
         """Update personal bests with values of the first ``len(f)`` particles.
 
-        Returns True if the swarm's best improved.
+        Returns True if the swarm's best improved by more than ``rel_tol`` (relative).
         """
         before = self.best_f
         k = len(f)
         better = f < self.Pf[:k]
         self.P[:k][better] = self.X[:k][better]
         self.Pf[:k][better] = f[better]
-        return self.best_f < before
+        if not np.isfinite(before):
+            return self.best_f < before
+        return self.best_f < before - rel_tol * max(1.0, abs(before))
 
     def take(self, idx: np.ndarray) -> Swarm:
         """Remove particles ``idx`` and return them as a new swarm (bests kept)."""

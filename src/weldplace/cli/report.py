@@ -1,0 +1,136 @@
+"""``weldplace report`` and ``weldplace landscape``: pictures an engineer can show."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import click
+import numpy as np
+
+from weldplace.cell.placement import VARIABLES
+from weldplace.cli.common import compile_notice, emit_json, json_option
+from weldplace.cli.options import problem_options, spec_from_options
+
+
+@click.command()
+@click.argument("folder", type=click.Path(exists=True, file_okay=False, path_type=Path))
+def report(folder):
+    """Write FOLDER/report.html for a run (optimize --out) or a study (study --out).
+
+    One self-contained file: setup, best placement (P_w and the 4×4 matrix), weakest seam
+    points, statistics beside the paper's, and the figures embedded.
+    """
+    from weldplace.objective.spec import ProblemSpec
+    from weldplace.report.html import build_report
+
+    with compile_notice():  # load (or, the first time, compile) the objective
+        ProblemSpec().build().evaluate(np.zeros(6))
+    out = build_report(folder)
+    click.echo(f"report: {out}")
+
+
+@click.command()
+@click.option(
+    "--vars",
+    "vars_",
+    type=(click.Choice(VARIABLES), click.Choice(VARIABLES)),
+    default=("x", "z"),
+    show_default=True,
+    metavar="VX VY",
+    help="The two placement variables of the slice.",
+)
+@click.option(
+    "--at",
+    "base",
+    type=float,
+    nargs=6,
+    default=(1.54, 0.0, 0.56, 0.0, -35.7, -18.2),
+    show_default=True,
+    metavar="X Y Z A B C",
+    help="The placement the other variables are fixed at [m, °].",
+)
+@click.option(
+    "--range",
+    "ranges",
+    type=(click.Choice(VARIABLES), float, float),
+    multiple=True,
+    metavar="VAR LO HI",
+    help="Range of a slice variable (default: its bounds).",
+)
+@click.option(
+    "--grid",
+    type=click.IntRange(5, 400),
+    default=61,
+    show_default=True,
+    help="Grid points per axis.",
+)
+@problem_options()
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=Path("landscape"),
+    show_default=True,
+    metavar="DIR",
+    help="Folder for the figures (PNG, SVG) and landscape.csv.",
+)
+@json_option
+def landscape(vars_, base, ranges, grid, out_dir, as_json, **case):
+    """S_P over two placement variables, the others fixed; infeasible regions and why.
+
+    Writes landscape_VX_VY.png/svg (S_P, the paper's Figure 10) and feasibility_VX_VY.png/svg
+    (reachable, out of reach, joint limit or jump, cell).
+    """
+    from weldplace.objective.landscape import REASONS
+    from weldplace.objective.landscape import landscape as compute
+    from weldplace.objective.report import write_text_atomic
+    from weldplace.plots.landscape import feasibility_figure, landscape_figure
+
+    problem = spec_from_options(case).build()
+    rng = {v: (lo, hi) for v, lo, hi in ranges}
+    vx, vy = vars_
+    show = sys.stderr.isatty() and not as_json
+    bar = click.progressbar(length=grid, label="landscape", file=sys.stderr) if show else None
+
+    def progress(done, _total):
+        if bar is not None:
+            bar.update(1)
+
+    with compile_notice():
+        ls = compute(problem, vx, vy, np.array(base), rng.get(vx), rng.get(vy), grid, progress)
+    if bar is not None:
+        bar.render_finish()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    files = []
+    for name, fig in (("landscape", landscape_figure(ls)), ("feasibility", feasibility_figure(ls))):
+        for ext in ("png", "svg"):
+            p = out_dir / f"{name}_{vx}_{vy}.{ext}"
+            fig.savefig(p, dpi=110)
+            files.append(str(p))
+    lines = [f"{vx},{vy},S_P,reason"]
+    for j, yv in enumerate(ls.y):
+        for i, xv in enumerate(ls.x):
+            s = "" if np.isnan(ls.S_P[j, i]) else f"{ls.S_P[j, i]:.6f}"
+            lines.append(f"{xv:.6g},{yv:.6g},{s},{REASONS[ls.reason[j, i]]}")
+    write_text_atomic(out_dir / f"landscape_{vx}_{vy}.csv", "\n".join(lines) + "\n")
+    files.append(str(out_dir / f"landscape_{vx}_{vy}.csv"))
+    feasible = int(np.isfinite(ls.S_P).sum())
+    best = float(np.nanmax(ls.S_P)) if feasible else None
+    if as_json:
+        emit_json(
+            {
+                "vars": [vx, vy],
+                "grid": grid,
+                "feasible": feasible,
+                "best_S_P": best,
+                "counts": {r: int(np.sum(ls.reason == k)) for k, r in enumerate(REASONS)},
+                "files": files,
+            }
+        )
+        return
+    click.echo(
+        f"{feasible} of {grid * grid} placements feasible"
+        + ("" if best is None else f", best S_P in the slice {best:.2f}")
+    )
+    click.echo("written: " + ", ".join(files))

@@ -1,0 +1,307 @@
+"""One self-contained HTML report (figures embedded, no external resources) for the
+folder of a run (`weldplace optimize --out`) or of a study (`weldplace study --out`)."""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+import json
+from pathlib import Path
+
+import numpy as np
+
+from weldplace import __version__
+from weldplace.cell.placement import UNITS, VARIABLES, placement_pose
+from weldplace.errors import InputError
+from weldplace.objective.report import (
+    ellipsoid_at,
+    placed_geometry,
+    point_rows,
+    robot_chains,
+    write_text_atomic,
+)
+from weldplace.objective.spec import ProblemSpec
+from weldplace.study.stats import PAPER_FIGURES
+
+CSS = """
+body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;color:#222;line-height:1.4}
+h1{font-size:1.6em}h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:1.6em}
+table{border-collapse:collapse;margin:.6em 0}td,th{border:1px solid #ccc;padding:.25em .6em;
+text-align:right}th{background:#f3f3f3}td.l,th.l{text-align:left}img{max-width:100%}
+.note{color:#555;font-size:.9em}code{background:#f3f3f3;padding:0 .2em}
+"""
+
+
+def _img(fig, alt: str) -> str:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100)
+    data = base64.b64encode(buf.getvalue()).decode()
+    return f'<figure><img alt="{html.escape(alt)}" src="data:image/png;base64,{data}"></figure>'
+
+
+def _table(head: list[str], rows: list[list], left: int = 1) -> str:
+    def cell(tag, v, i):
+        cls = ' class="l"' if i < left else ""
+        return f"<{tag}{cls}>{html.escape(str(v))}</{tag}>"
+
+    out = ["<table>"]
+    if any(head):
+        out.append("<tr>" + "".join(cell("th", h, i) for i, h in enumerate(head)) + "</tr>")
+    for r in rows:
+        out.append("<tr>" + "".join(cell("td", v, i) for i, v in enumerate(r)) + "</tr>")
+    return "\n".join(out) + "</table>"
+
+
+def _f(v, fmt=".2f"):
+    return "–" if v is None else format(v, fmt)
+
+
+def _setup(spec: ProblemSpec, problem) -> str:
+    f = problem.force.tool_vector
+    bounds = ", ".join(
+        f"{v} = {lo:g}" if lo == hi else f"{v} ∈ [{lo:g}, {hi:g}]"
+        for v, lo, hi in zip(VARIABLES, spec.lower, spec.upper, strict=True)
+    )
+    rows = [
+        ["robot", f"{problem.robot.name} ({problem.robot.source})"],
+        [
+            "seam",
+            f"{problem.seam.name}: {problem.n_points} points, "
+            f"{1e3 * problem.seam.length:.0f} mm, tilt {spec.tilt_deg:g}°",
+        ],
+        ["welding force (tool frame)", f"F_t = [{f[0]:.2f}, {f[1]:.2f}, {f[2]:.2f}] N"],
+        ["configuration", spec.configuration],
+        ["bounds (m, °)", bounds],
+        [
+            "cell",
+            "off (the paper's bare problem)"
+            if not spec.cell
+            else f"floor z ≥ 0; keep-out cylinder r = {spec.keepout_radius:g} m, "
+            f"h = {spec.keepout_height:g} m",
+        ],
+    ]
+    return "<h2>Setup</h2>" + _table(["", ""], rows, left=2)
+
+
+def _placement_section(problem, record: dict, heading: str) -> str:
+    """Best placement, its matrix, per-point summary and the per-placement figures."""
+    from weldplace.plots.placement import cell_figure, ellipsoid_figure, seam_profile_figure
+
+    P = np.array(record["placement"])
+    ev = problem.evaluate(P)
+    T = placement_pose(P)
+    parts = [f"<h2>{html.escape(heading)}</h2>"]
+    parts.append(
+        _table(
+            ["", *VARIABLES], [["P_w", *(f"{v:.4g} {u}" for v, u in zip(P, UNITS, strict=True))]]
+        )
+    )
+    parts.append(
+        '<p class="note">T_w = Trans(x, y, z) · Rz(A) · Ry(B) · Rx(C); the workpiece '
+        "frame in the robot base frame (translation in m):</p>"
+    )
+    parts.append(_table(["T_w", "", "", ""], [[f"{v:.6f}" for v in row] for row in T], left=0))
+    feasible = bool(ev.feasible[0])
+    S = ev.S[0]
+    parts.append(
+        f"<p><b>S_P = {ev.S_P[0]:.2f}</b> over {problem.n_points} seam points "
+        f"({'feasible' if feasible else 'INFEASIBLE'}), configuration "
+        f"{record.get('configuration', '')}, min |θ5| = {ev.min_theta5_deg[0]:.1f}°.</p>"
+    )
+    rows = point_rows(problem, P, ev)
+    s_mm = np.array([r["s_mm"] for r in rows])
+    order = np.argsort(np.where(np.isfinite(S), S, np.inf))[:5]
+    parts.append(
+        "<p>Weakest seam points:</p>"
+        + _table(
+            ["point", "s [mm]", "S", "L_e [N/µm]", "L_a2 [m]", "L_a3 [m]", "q1..q6 [°]"],
+            [
+                [
+                    rows[i]["point"],
+                    f"{s_mm[i]:.0f}",
+                    _f(rows[i]["S"], ".4f"),
+                    _f(rows[i]["L_e_N_per_um"], ".4f"),
+                    _f(rows[i]["L_a2_m"], ".4f"),
+                    _f(rows[i]["L_a3_m"], ".4f"),
+                    " ".join(_f(rows[i][f"q{j}_deg"], ".1f") for j in range(1, 7)),
+                ]
+                for i in order
+            ],
+        )
+    )
+    parts.append(
+        _img(
+            seam_profile_figure(s_mm, S, ev.L_e[0], ev.L_a2[0], ev.L_a3[0]),
+            "S, L_e, L_a2, L_a3 along the seam",
+        )
+    )
+    if np.isfinite(S).any():
+        weakest = int(order[0])
+        parts.append(
+            _img(
+                ellipsoid_figure(
+                    ellipsoid_at(problem, ev, weakest),
+                    title=f"Stiffness ellipsoid at the weakest point ({weakest + 1})",
+                ),
+                "stiffness ellipsoid",
+            )
+        )
+    geo = placed_geometry(problem, P)
+    picks = np.linspace(0, problem.n_points - 1, 4).astype(int)
+    parts.append(
+        _img(
+            cell_figure(
+                robot_chains(problem, ev, picks),
+                geo["seam"],
+                geo["box"],
+                problem.cell.keepout_radius,
+                problem.cell.keepout_height,
+            ),
+            "cell view",
+        )
+    )
+    return "\n".join(parts)
+
+
+def _study_section(stats: dict, by_method: dict, free: np.ndarray) -> str:
+    from weldplace.plots.study import convergence_figure, ddpso_swarms_figure, solutions_figure
+
+    ref = stats["reference_method"]
+    rows = []
+    for m, s in stats["methods"].items():
+        v = stats["versus_reference"].get(m, {})
+        rows.append(
+            [
+                m,
+                s["runs"],
+                _f(s["max"]),
+                _f(s["mean"]),
+                _f(s["median"]),
+                _f(s["std"]),
+                f"{100 * s['within_1pct']:.0f} %",
+                _f(v.get("max_change_pct"), "+.1f"),
+                _f(v.get("mean_change_pct"), "+.1f"),
+                _f(v.get("concentration_S_P")),
+                _f(v.get("mann_whitney_p"), ".2g"),
+                _f(s["mean_elapsed_s"]),
+            ]
+        )
+    for m, p in PAPER_FIGURES.items():
+        if m in stats["methods"]:
+            rows.append(
+                [
+                    f"paper {m} (its weldment)",
+                    20,
+                    _f(p["max"]),
+                    _f(p["mean"]),
+                    "–",
+                    _f(p["std"]),
+                    "–",
+                    "–",
+                    "–",
+                    "–",
+                    "–",
+                    "–",
+                ]
+            )
+    plan = stats["plan"]
+    parts = [
+        "<h2>Study</h2>",
+        f"<p>{len(plan['methods'])} methods × {plan['runs']} runs × {plan['budget']} "
+        f"evaluations, base seed {plan['seed']}. Best S_P known {stats['best_known']:.2f} "
+        f"({stats['best_known_source']}); changes against {ref}. Standard deviations are "
+        "sample (ddof = 1); concentration = 1 − σ/σ_ref as in the paper.</p>",
+        _table(
+            [
+                "method",
+                "runs",
+                "max",
+                "mean",
+                "median",
+                "std",
+                "≤ 1 % of best",
+                "Δmax %",
+                "Δmean %",
+                "concentration",
+                "Mann–Whitney p",
+                "s per run",
+            ],
+            rows,
+        ),
+    ]
+    var_rows = [
+        [
+            m,
+            *(
+                f"{s['variables'][v]['mean']:.3g} ± {s['variables'][v]['std']:.2g}"
+                if v in s["variables"]
+                else "fixed"
+                for v in VARIABLES
+            ),
+        ]
+        for m, s in stats["methods"].items()
+    ]
+    parts.append(
+        "<p>Solutions, mean ± std:</p>"
+        + _table(
+            ["method", *(f"{v} [{u}]" for v, u in zip(VARIABLES, UNITS, strict=True))], var_rows
+        )
+    )
+    parts.append(_img(convergence_figure(by_method, stats["best_known"]), "convergence"))
+    if "ddpso" in by_method:
+        parts.append(_img(ddpso_swarms_figure(by_method["ddpso"][0]), "DDPSO swarms"))
+    parts.append(_img(solutions_figure(by_method, free), "solution sets"))
+    return "\n".join(parts)
+
+
+def build_report(folder: str | Path) -> Path:
+    """Write ``folder/report.html`` for a run or study folder and return its path."""
+    folder = Path(folder)
+    if (folder / "stats.json").is_file() and (folder / "study.json").is_file():
+        stats = json.loads((folder / "stats.json").read_text())
+        plan = stats["plan"]
+        spec = ProblemSpec.from_dict(plan["problem"])
+        by_method = {
+            m: [
+                json.loads((folder / "runs" / f"{m}-{k:03d}.json").read_text())
+                for k in range(plan["runs"])
+            ]
+            for m in plan["methods"]
+        }
+        best = max(
+            (r for runs in by_method.values() for r in runs),
+            key=lambda r: -np.inf if r["S_P"] is None else r["S_P"],
+        )
+        title = f"Study: {', '.join(plan['methods'])} on {spec.seam}"
+        problem = spec.build()
+        body = [
+            _setup(spec, problem),
+            _study_section(stats, by_method, np.array(spec.lower) < np.array(spec.upper)),
+            _placement_section(
+                problem,
+                best,
+                f"Best placement of the study ({best['method']}, seed {best['seed']})",
+            ),
+        ]
+    elif (folder / "result.json").is_file():
+        record = json.loads((folder / "result.json").read_text())
+        spec = ProblemSpec.from_dict(record["problem"])
+        problem = spec.build()
+        title = f"Placement of {spec.seam} ({record['method']}, seed {record['seed']})"
+        body = [_setup(spec, problem), _placement_section(problem, record, "Best placement")]
+    else:
+        raise InputError(
+            f"{folder}: neither a run folder (result.json) nor a study folder "
+            "(study.json and stats.json)"
+        )
+    doc = (
+        f'<!DOCTYPE html><html lang="en"><head><meta charset="utf-8"><title>'
+        f"{html.escape(title)}</title><style>{CSS}</style></head><body>"
+        f'<h1>{html.escape(title)}</h1><p class="note">weldplace {__version__}. Method of '
+        "Zong, Kang, Chen and Jiang, Processes 2024, 12, 536: S = L_e / (1 + L_a), S_P = Σ S_i."
+        "</p>" + "\n".join(body) + "</body></html>\n"
+    )
+    out = folder / "report.html"
+    write_text_atomic(out, doc)
+    return out
