@@ -144,6 +144,9 @@ def test_study_report_and_landscape_cli(tmp_path):
     res = CliRunner().invoke(cli, ["report", str(out)])
     assert res.exit_code == 0, res.output
     text = check_self_contained(out / "report.html")
+    for name in ("convergence", "ddpso_swarms", "solutions", "seam_profile", "ellipsoid", "cell"):
+        for ext in ("png", "svg"):
+            assert (out / "figures" / f"{name}.{ext}").stat().st_size > 1000
     assert "paper ddpso" in text and "Mann–Whitney" in text and "225.36" in text
 
     res = CliRunner().invoke(

@@ -28,6 +28,7 @@ def report(folder):
         ProblemSpec().build().evaluate(np.zeros(6))
     out = build_report(folder)
     click.echo(f"report: {out}")
+    click.echo(f"figures (PNG, SVG): {out.parent / 'figures'}/")
 
 
 @click.command()

@@ -33,6 +33,22 @@ text-align:right}th{background:#f3f3f3}td.l,th.l{text-align:left}img{max-width:1
 """
 
 
+class _Figures:
+    """Embeds figures in the page and saves each as PNG and SVG in ``folder``."""
+
+    def __init__(self, folder: Path):
+        self.folder = folder
+        self.saved: list[str] = []
+
+    def __call__(self, fig, alt: str, name: str) -> str:
+        self.folder.mkdir(parents=True, exist_ok=True)
+        for ext in ("png", "svg"):
+            path = self.folder / f"{name}.{ext}"
+            fig.savefig(path, dpi=110)
+            self.saved.append(str(path))
+        return _img(fig, alt)
+
+
 def _img(fig, alt: str) -> str:
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=100)
@@ -84,7 +100,7 @@ def _setup(spec: ProblemSpec, problem) -> str:
     return "<h2>Setup</h2>" + _table(["", ""], rows, left=2)
 
 
-def _placement_section(problem, record: dict, heading: str) -> str:
+def _placement_section(problem, record: dict, heading: str, img) -> str:
     """Best placement, its matrix, per-point summary and the per-placement figures."""
     from weldplace.plots.placement import cell_figure, ellipsoid_figure, seam_profile_figure
 
@@ -131,26 +147,28 @@ def _placement_section(problem, record: dict, heading: str) -> str:
         )
     )
     parts.append(
-        _img(
+        img(
             seam_profile_figure(s_mm, S, ev.L_e[0], ev.L_a2[0], ev.L_a3[0]),
             "S, L_e, L_a2, L_a3 along the seam",
+            "seam_profile",
         )
     )
     if np.isfinite(S).any():
         weakest = int(order[0])
         parts.append(
-            _img(
+            img(
                 ellipsoid_figure(
                     ellipsoid_at(problem, ev, weakest),
                     title=f"Stiffness ellipsoid at the weakest point ({weakest + 1})",
                 ),
                 "stiffness ellipsoid",
+                "ellipsoid",
             )
         )
     geo = placed_geometry(problem, P)
     picks = np.linspace(0, problem.n_points - 1, 4).astype(int)
     parts.append(
-        _img(
+        img(
             cell_figure(
                 robot_chains(problem, ev, picks),
                 geo["seam"],
@@ -159,12 +177,13 @@ def _placement_section(problem, record: dict, heading: str) -> str:
                 problem.cell.keepout_height,
             ),
             "cell view",
+            "cell",
         )
     )
     return "\n".join(parts)
 
 
-def _study_section(stats: dict, by_method: dict, free: np.ndarray) -> str:
+def _study_section(stats: dict, by_method: dict, free: np.ndarray, img) -> str:
     from weldplace.plots.study import convergence_figure, ddpso_swarms_figure, solutions_figure
 
     ref = stats["reference_method"]
@@ -248,16 +267,22 @@ def _study_section(stats: dict, by_method: dict, free: np.ndarray) -> str:
             ["method", *(f"{v} [{u}]" for v, u in zip(VARIABLES, UNITS, strict=True))], var_rows
         )
     )
-    parts.append(_img(convergence_figure(by_method, stats["best_known"]), "convergence"))
+    parts.append(
+        img(convergence_figure(by_method, stats["best_known"]), "convergence", "convergence")
+    )
     if "ddpso" in by_method:
-        parts.append(_img(ddpso_swarms_figure(by_method["ddpso"][0]), "DDPSO swarms"))
-    parts.append(_img(solutions_figure(by_method, free), "solution sets"))
+        parts.append(
+            img(ddpso_swarms_figure(by_method["ddpso"][0]), "DDPSO swarms", "ddpso_swarms")
+        )
+    parts.append(img(solutions_figure(by_method, free), "solution sets", "solutions"))
     return "\n".join(parts)
 
 
 def build_report(folder: str | Path) -> Path:
-    """Write ``folder/report.html`` for a run or study folder and return its path."""
+    """Write ``folder/report.html`` (and each figure as PNG and SVG in ``folder/figures``)
+    for a run or study folder; return the report's path."""
     folder = Path(folder)
+    img = _Figures(folder / "figures")
     if (folder / "stats.json").is_file() and (folder / "study.json").is_file():
         stats = json.loads((folder / "stats.json").read_text())
         plan = stats["plan"]
@@ -277,11 +302,12 @@ def build_report(folder: str | Path) -> Path:
         problem = spec.build()
         body = [
             _setup(spec, problem),
-            _study_section(stats, by_method, np.array(spec.lower) < np.array(spec.upper)),
+            _study_section(stats, by_method, np.array(spec.lower) < np.array(spec.upper), img),
             _placement_section(
                 problem,
                 best,
                 f"Best placement of the study ({best['method']}, seed {best['seed']})",
+                img,
             ),
         ]
     elif (folder / "result.json").is_file():
@@ -289,7 +315,7 @@ def build_report(folder: str | Path) -> Path:
         spec = ProblemSpec.from_dict(record["problem"])
         problem = spec.build()
         title = f"Placement of {spec.seam} ({record['method']}, seed {record['seed']})"
-        body = [_setup(spec, problem), _placement_section(problem, record, "Best placement")]
+        body = [_setup(spec, problem), _placement_section(problem, record, "Best placement", img)]
     else:
         raise InputError(
             f"{folder}: neither a run folder (result.json) nor a study folder "
