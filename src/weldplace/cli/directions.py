@@ -29,7 +29,7 @@ from weldplace.stability.directions import (
 from weldplace.stability.indices import PAPER_FORCE
 
 
-@click.command()
+@click.command(short_help="S for feeds ±x, ±y at one TCP (the paper's Section 3.3).")
 @click.option(
     "--tcp",
     type=float,

@@ -15,7 +15,7 @@ from weldplace.objective.report import point_rows, write_csv_atomic
 from weldplace.robot.ik import CONFIGURATIONS
 
 
-@click.command()
+@click.command(short_help="S_P and feasibility of one placement.")
 @click.option(
     "--placement",
     type=float,

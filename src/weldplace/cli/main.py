@@ -2,14 +2,37 @@
 
 from __future__ import annotations
 
+import importlib
+
 import click
 
 from weldplace import __version__
 from weldplace.errors import WeldplaceError
 
+#: command name → "module:function"; imported only when the command runs (fast start-up)
+COMMANDS = {
+    "optimize": "weldplace.cli.optimize:optimize",
+    "evaluate": "weldplace.cli.evaluate:evaluate",
+    "study": "weldplace.cli.study:study",
+    "report": "weldplace.cli.report:report",
+    "landscape": "weldplace.cli.report:landscape",
+    "directions": "weldplace.cli.directions:directions",
+    "vibration": "weldplace.cli.vibration:vibration",
+}
+
 
 class _Group(click.Group):
-    """Turns every deliberate weldplace error into a one-line message and exit code 1."""
+    """Loads commands lazily and turns every deliberate weldplace error into a one-line
+    message and exit code 1."""
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return list(COMMANDS)
+
+    def get_command(self, ctx: click.Context, name: str):
+        if name not in COMMANDS:
+            return None
+        module, attr = COMMANDS[name].split(":")
+        return getattr(importlib.import_module(module), attr)
 
     def invoke(self, ctx: click.Context):
         try:
@@ -26,26 +49,6 @@ def cli() -> None:
     Defaults everywhere are the case of Zong et al. (2024): robot fsw-heavy, the paper's
     welding force, configuration front/up/noflip.
     """
-
-
-def _register() -> None:
-    from weldplace.cli.directions import directions
-    from weldplace.cli.evaluate import evaluate
-    from weldplace.cli.optimize import optimize
-    from weldplace.cli.report import landscape, report
-    from weldplace.cli.study import study
-    from weldplace.cli.vibration import vibration
-
-    cli.add_command(directions)
-    cli.add_command(evaluate)
-    cli.add_command(optimize)
-    cli.add_command(study)
-    cli.add_command(vibration)
-    cli.add_command(report)
-    cli.add_command(landscape)
-
-
-_register()
 
 
 def main() -> None:

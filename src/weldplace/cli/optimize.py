@@ -61,7 +61,7 @@ budget_option = click.option(
 )
 
 
-@click.command()
+@click.command(short_help="Best placement of the weldment (default method de).")
 @method_option
 @click.option("--seed", type=int, default=0, show_default=True, help="Random seed of the run.")
 @budget_option

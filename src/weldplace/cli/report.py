@@ -13,7 +13,7 @@ from weldplace.cli.common import compile_notice, emit_json, json_option
 from weldplace.cli.options import problem_options, spec_from_options
 
 
-@click.command()
+@click.command(short_help="Self-contained HTML report of a run or study folder.")
 @click.argument("folder", type=click.Path(exists=True, file_okay=False, path_type=Path))
 def report(folder):
     """Write FOLDER/report.html for a run (optimize --out) or a study (study --out).
@@ -31,7 +31,7 @@ def report(folder):
     click.echo(f"figures (PNG, SVG): {out.parent / 'figures'}/")
 
 
-@click.command()
+@click.command(short_help="S_P and feasibility over two placement variables.")
 @click.option(
     "--vars",
     "vars_",

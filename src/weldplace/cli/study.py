@@ -27,7 +27,7 @@ def _methods(text: str) -> tuple[str, ...]:
     return names
 
 
-@click.command()
+@click.command(short_help="R runs × methods with the paper's statistics (resumable).")
 @click.option(
     "--methods",
     default="pso,ddpso",

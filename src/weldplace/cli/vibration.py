@@ -22,7 +22,7 @@ from weldplace.vibration.analysis import (
 from weldplace.vibration.recording import UNITS, read_recording
 
 
-@click.command()
+@click.command(short_help="Vibration analysis of an accelerometer recording (Section 2).")
 @click.argument("file", required=False, type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--demo", is_flag=True, help="Analyse a synthetic recording like the paper's.")
 @click.option(

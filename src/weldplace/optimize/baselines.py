@@ -6,7 +6,6 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
-from scipy.optimize import differential_evolution
 
 from weldplace.optimize.base import BudgetExhausted, Objective, Optimizer
 
@@ -92,6 +91,8 @@ class DifferentialEvolution(Optimizer):
         self.strategy = strategy
 
     def _run(self, obj: Objective, rng: np.random.Generator) -> int:
+        from scipy.optimize import differential_evolution
+
         npop = self.popsize * obj.dim
         maxiter = max(obj.left // npop, 1) + 1
 

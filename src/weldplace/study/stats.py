@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy.stats import mannwhitneyu
 
 from weldplace.cell.placement import VARIABLES
 
@@ -47,6 +46,8 @@ def method_stats(records: list[dict], best_known: float, free: np.ndarray) -> di
 def compare(new: dict, ref: dict, new_records: list[dict], ref_records: list[dict]) -> dict:
     """Changes of ``new`` against ``ref``: % max, % mean, concentration 1 − σ_new/σ_ref
     (of S_P and of each variable, as in the paper), and a two-sided Mann–Whitney U test."""
+    from scipy.stats import mannwhitneyu
+
     a, b = _sp(new_records), _sp(ref_records)
     a, b = np.nan_to_num(a, nan=0.0), np.nan_to_num(b, nan=0.0)  # infeasible ranks lowest
 
