@@ -7,6 +7,7 @@ import json
 import math
 import sys
 import threading
+from pathlib import Path
 
 import click
 
@@ -41,6 +42,19 @@ config_option = click.option(
     show_default=True,
     help="Robot configuration: shoulder/elbow/wrist.",
 )
+
+
+def out_option(help: str, default: Path | None = None):
+    """--out DIR (a folder, created when written)."""
+    return click.option(
+        "--out",
+        "out_dir",
+        type=click.Path(file_okay=False, path_type=Path),
+        default=default,
+        show_default=default is not None,
+        metavar="DIR",
+        help=help,
+    )
 
 
 def force_options(f):

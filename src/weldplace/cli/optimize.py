@@ -4,14 +4,13 @@ from __future__ import annotations
 
 import json
 import sys
-from pathlib import Path
 
 import click
 import numpy as np
 
 from weldplace import __version__
 from weldplace.cell.placement import UNITS, VARIABLES, placement_pose
-from weldplace.cli.common import compile_notice, emit_json, json_option
+from weldplace.cli.common import compile_notice, emit_json, json_option, out_option
 from weldplace.cli.options import problem_options, spec_from_options
 from weldplace.objective.report import point_rows, write_csv_atomic, write_text_atomic
 from weldplace.optimize import METHODS
@@ -67,14 +66,7 @@ budget_option = click.option(
 @budget_option
 @set_option
 @problem_options()
-@click.option(
-    "--out",
-    "out_dir",
-    type=click.Path(file_okay=False, path_type=Path),
-    default=None,
-    metavar="DIR",
-    help="Write result.json (placement, settings, seed, version) and points.csv.",
-)
+@out_option("Write result.json (placement, settings, seed, version) and points.csv.")
 @json_option
 def optimize(method, seed, budget, settings, out_dir, as_json, **case):
     """Search the placement P_w = [x, y, z, A, B, C] that maximises S_P (Eq. 21).

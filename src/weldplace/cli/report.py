@@ -9,7 +9,7 @@ import click
 import numpy as np
 
 from weldplace.cell.placement import VARIABLES
-from weldplace.cli.common import compile_notice, emit_json, json_option
+from weldplace.cli.common import compile_notice, emit_json, json_option, out_option
 from weldplace.cli.options import problem_options, spec_from_options
 
 
@@ -67,15 +67,7 @@ def report(folder):
     help="Grid points per axis.",
 )
 @problem_options()
-@click.option(
-    "--out",
-    "out_dir",
-    type=click.Path(file_okay=False, path_type=Path),
-    default=Path("landscape"),
-    show_default=True,
-    metavar="DIR",
-    help="Folder for the figures (PNG, SVG) and landscape.csv.",
-)
+@out_option("Folder for the figures (PNG, SVG) and landscape.csv.", default=Path("landscape"))
 @json_option
 def landscape(vars_, base, ranges, grid, out_dir, as_json, **case):
     """S_P over two placement variables, the others fixed; infeasible regions and why.

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import click
 
-from weldplace.cli.common import emit_json, json_option
+from weldplace.cli.common import emit_json, json_option, out_option
 from weldplace.cli.optimize import budget_option, parse_settings
 from weldplace.cli.options import problem_options, spec_from_options
 from weldplace.optimize import METHODS
@@ -78,15 +78,7 @@ def _methods(text: str) -> tuple[str, ...]:
     help="A method's setting, e.g. --set ddpso.T_s=20. Repeatable.",
 )
 @problem_options()
-@click.option(
-    "--out",
-    "out_dir",
-    type=click.Path(file_okay=False, path_type=Path),
-    default=Path("study"),
-    show_default=True,
-    metavar="DIR",
-    help="Study folder; rerunning with the same arguments resumes it.",
-)
+@out_option("Study folder; rerunning with the same arguments resumes it.", default=Path("study"))
 @json_option
 def study(
     methods, runs, budget, seed, jobs, scheduler, reference, settings, out_dir, as_json, **case

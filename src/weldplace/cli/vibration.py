@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from weldplace.cli.common import emit_json, json_option
+from weldplace.cli.common import emit_json, json_option, out_option
 from weldplace.errors import VibrationError
 from weldplace.objective.report import write_text_atomic
 from weldplace.vibration.analysis import (
@@ -93,14 +93,7 @@ from weldplace.vibration.recording import UNITS, read_recording
     show_default=True,
     help="Harmonics to report.",
 )
-@click.option(
-    "--out",
-    "out_dir",
-    type=click.Path(file_okay=False, path_type=Path),
-    default=None,
-    metavar="DIR",
-    help="Write analysis.json and the figures (PNG and SVG) here.",
-)
+@out_option("Write analysis.json and the figures (PNG and SVG) here.")
 @json_option
 def vibration(
     file,
