@@ -53,11 +53,6 @@ class IKSolution:
     within_limits: np.ndarray
     names: tuple[str, ...] = CONFIGURATIONS
 
-    @property
-    def valid(self) -> np.ndarray:
-        """``(..., 8)`` reachable and within limits."""
-        return self.within_limits
-
 
 def configuration_index(name: str) -> int:
     """Index of a configuration name such as ``"front/up/noflip"``."""
