@@ -84,6 +84,16 @@ def wrap(x):
     return x + TWO_PI if x <= -math.pi else x
 
 
+@njit(cache=True, inline="always")
+def _column(zx, zy, zz, rx, ry, rz, Fx, Fy, Fz, inv_k):
+    """One joint's share of ``C_e F``: with ``J = z × r`` and ``u = J·F``, returns
+    ``J u / K`` (3 values) and ``u`` (the moment of F about the axis, Eq. 15)."""
+    jx, jy, jz = zy * rz - zz * ry, zz * rx - zx * rz, zx * ry - zy * rx
+    u = jx * Fx + jy * Fy + jz * Fz
+    g = u * inv_k
+    return jx * g, jy * g, jz * g, u
+
+
 @njit(cache=True, fastmath={"contract"}, error_model="numpy")
 def solve_points(Rw, tw, S, geo, off, invK, tool_R, tool_t, F_t, cfg, out):
     """IK in configuration ``cfg`` and the indices at every seam point of one placement.
@@ -214,49 +224,34 @@ def solve_points(Rw, tw, S, geo, off, invK, tool_R, tool_t, F_t, cfg, out):
         Fx = R00 * f0 + R01 * f1 + R02 * f2
         Fy = R10 * f0 + R11 * f1 + R12 * f2
         Fz = R20 * f0 + R21 * f1 + R22 * f2
-        # joint 1
-        jx, jy = -py, px
-        g = (jx * Fx + jy * Fy) * k0
-        CF0, CF1, CF2 = jx * g, jy * g, 0.0
-        # joint 2
+        # J_P column i = z_i × (p − o_i); u_i = J_i·F; C_e F = Σ J_i u_i / K_i (Eq. 8)
+        CF0, CF1, CF2, _ = _column(0.0, 0.0, 1.0, px, py, pz, Fx, Fy, Fz, k0)
         o2x, o2y = a1 * c1, a1 * s1
-        rx, ry, rz = px - o2x, py - o2y, pz - d1
-        jx, jy, jz = -c1 * rz, -s1 * rz, s1 * ry + c1 * rx
-        u2 = jx * Fx + jy * Fy + jz * Fz
-        g = u2 * k1
-        CF0 += jx * g
-        CF1 += jy * g
-        CF2 += jz * g
-        # joint 3
-        rx, ry, rz = px - (o2x + a2 * c1 * c2), py - (o2y + a2 * s1 * c2), pz - (d1 + a2 * s2)
-        jx, jy, jz = -c1 * rz, -s1 * rz, s1 * ry + c1 * rx
-        u3 = jx * Fx + jy * Fy + jz * Fz
-        g = u3 * k2
-        CF0 += jx * g
-        CF1 += jy * g
-        CF2 += jz * g
+        d0, d1_, d2_, u2 = _column(s1, -c1, 0.0, px - o2x, py - o2y, pz - d1, Fx, Fy, Fz, k1)
+        CF0, CF1, CF2 = CF0 + d0, CF1 + d1_, CF2 + d2_
+        d0, d1_, d2_, u3 = _column(
+            s1,
+            -c1,
+            0.0,
+            px - (o2x + a2 * c1 * c2),
+            py - (o2y + a2 * s1 * c2),
+            pz - (d1 + a2 * s2),
+            Fx,
+            Fy,
+            Fz,
+            k2,
+        )
+        CF0, CF1, CF2 = CF0 + d0, CF1 + d1_, CF2 + d2_
+        # the wrist axes 4, 5, 6 pass through the wrist centre
         rx, ry, rz = px - wx, py - wy, pz - wz
-        # joint 4
-        zx, zy, zz = -e01, -e11, -e21
-        jx, jy, jz = zy * rz - zz * ry, zz * rx - zx * rz, zx * ry - zy * rx
-        g = (jx * Fx + jy * Fy + jz * Fz) * k3
-        CF0 += jx * g
-        CF1 += jy * g
-        CF2 += jz * g
-        # joint 5
-        zx, zy, zz = -sa * e00 + ca * e02, -sa * e10 + ca * e12, -sa * e20
-        jx, jy, jz = zy * rz - zz * ry, zz * rx - zx * rz, zx * ry - zy * rx
-        g = (jx * Fx + jy * Fy + jz * Fz) * k4
-        CF0 += jx * g
-        CF1 += jy * g
-        CF2 += jz * g
-        # joint 6
-        zx, zy, zz = r02, r12, r22
-        jx, jy, jz = zy * rz - zz * ry, zz * rx - zx * rz, zx * ry - zy * rx
-        g = (jx * Fx + jy * Fy + jz * Fz) * k5
-        CF0 += jx * g
-        CF1 += jy * g
-        CF2 += jz * g
+        d0, d1_, d2_, _ = _column(-e01, -e11, -e21, rx, ry, rz, Fx, Fy, Fz, k3)
+        CF0, CF1, CF2 = CF0 + d0, CF1 + d1_, CF2 + d2_
+        d0, d1_, d2_, _ = _column(
+            -sa * e00 + ca * e02, -sa * e10 + ca * e12, -sa * e20, rx, ry, rz, Fx, Fy, Fz, k4
+        )
+        CF0, CF1, CF2 = CF0 + d0, CF1 + d1_, CF2 + d2_
+        d0, d1_, d2_, _ = _column(r02, r12, r22, rx, ry, rz, Fx, Fy, Fz, k5)
+        CF0, CF1, CF2 = CF0 + d0, CF1 + d1_, CF2 + d2_
         FF = Fx * Fx + Fy * Fy + Fz * Fz
         L_e = math.sqrt(FF / (CF0 * CF0 + CF1 * CF1 + CF2 * CF2)) * 1e-6
         fz = s1 * Fx - c1 * Fy
