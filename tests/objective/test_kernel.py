@@ -33,11 +33,15 @@ def assert_matches(problem, X):
         ref = reference_evaluate(problem, P)
         assert ev.feasible[i] == ref.feasible, i
         assert ev.ik_violations[i] == ref.ik_violations, i
+        assert ev.jumps[i] == ref.jumps, i
         assert ev.configuration[i] == ref.configuration, i
         assert ev.S_P[i] == pytest.approx(ref.S_P, rel=1e-9, abs=1e-12), i
         assert ev.cell_violation[i] == pytest.approx(ref.cell_violation, rel=1e-9, abs=1e-12)
         assert ev.violation[i] == pytest.approx(ref.violation, rel=1e-9, abs=1e-12), i
         np.testing.assert_array_equal(ev.point_ok[i], ref.point_ok)
+        np.testing.assert_array_equal(ev.reason[i], ref.reason)
+        np.testing.assert_array_equal(ev.reason_joint[i], ref.reason_joint)
+        np.testing.assert_allclose(ev.reason_amount[i], ref.reason_amount, rtol=1e-9, atol=1e-12)
         ok = np.isfinite(ref.S)
         np.testing.assert_allclose(ev.S[i][ok], ref.S[ok], rtol=1e-9)
         reach = np.all(np.isfinite(ref.q), axis=1)

@@ -41,7 +41,7 @@ def test_roundtrip_all_branches_1000_poses(robot):
     assert np.all(sol.within_limits[np.arange(1000), match])
 
 
-def test_branch_names_are_geometric(robot):
+def test_branch_names(robot):
     q = random_q(robot, 400, seed=11)
     T = fkine(robot, q)
     sol = ikine_a(robot, T)
@@ -55,14 +55,21 @@ def test_branch_names_are_geometric(robot):
         assert np.all(in_front == (shoulder == "front")), name
         j2, el, wc = frames[:, 1, :3, 3], frames[:, 2, :3, 3], frames[:, 3, :3, 3]
         np.testing.assert_allclose(wc, w[ok], atol=1e-9)
-        # elbow above the line j2 -> w: compare its height with the line's at the same
-        # horizontal position (the arm plane is vertical)
-        h_el, h_j2, h_wc = (np.einsum("ij,ij->i", v[:, :2], x1[:, :2]) for v in (el, j2, wc))
-        t = (h_el - h_j2) / (h_wc - h_j2)
-        line_z = j2[:, 2] + t * (wc[:, 2] - j2[:, 2])
-        above = el[:, 2] > line_z
-        steep = np.abs(h_wc - h_j2) > 1e-3
-        assert np.all(above[steep] == (elbow == "up")), name
+        # elbow named by the sign of the planar elbow angle (SPEC §2), measured here from
+        # the joint positions alone: the turn from the upper arm to the forearm link in the
+        # vertical arm plane (horizontal coordinate along x1, then z)
+        u = np.stack([np.einsum("ij,ij->i", (el - j2)[:, :2], x1[:, :2]), (el - j2)[:, 2]], 1)
+        v = np.stack([np.einsum("ij,ij->i", (wc - el)[:, :2], x1[:, :2]), (wc - el)[:, 2]], 1)
+        beta = np.arctan2(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0], np.einsum("ij,ij->i", u, v))
+        clear = np.abs(np.sin(beta)) > 1e-9
+        assert np.all((beta[clear] <= 0) == (elbow == "up")), name
+        # and, while the wrist centre is in front of joint 2, "up" is the elbow above the
+        # line from joint 2 to the wrist centre
+        h_el, h_j2, h_wc = (np.einsum("ij,ij->i", p[:, :2], x1[:, :2]) for p in (el, j2, wc))
+        t = (h_el - h_j2) / np.where(np.abs(h_wc - h_j2) > 1e-3, h_wc - h_j2, 1.0)
+        above = el[:, 2] > j2[:, 2] + t * (wc[:, 2] - j2[:, 2])
+        front = (h_wc - h_j2) > 1e-3
+        assert np.all(above[front & clear] == (elbow == "up")), name
         th5 = sol.q[ok, k, 4] + robot.offset[4]
         assert np.all((th5 >= 0) == (wrist == "noflip")), name
 
@@ -126,3 +133,24 @@ def test_unsupported_geometry_raises(robot, field, index, value):
     bad = replace(robot, **{field: arr})
     with pytest.raises(UnsupportedRobotError, match="spherical wrist"):
         ikine_a(bad, np.eye(4))
+
+
+def test_elbow_branch_survives_wrist_over_joint_2(robot):
+    """A smooth arm motion that takes the wrist centre over joint 2 (and behind it) keeps
+    its elbow name: the branch changes only where |cos beta| = 1 (SPEC §2)."""
+    t = np.linspace(0.0, 1.0, 200)
+    q = np.zeros((200, 6))
+    q[:, 1] = np.deg2rad(-40.0 + 120.0 * t)  # shoulder swings from leaning back to forward
+    q[:, 2] = np.deg2rad(-40.0)  # fixed elbow angle: beta stays negative
+    q[:, 4] = 0.6
+    T = fkine(robot, q)
+    frames = fkine_all(robot, q)
+    x1 = frames[:, 0, :3, 0]
+    h = np.einsum("ij,ij->i", (frames[:, 3, :3, 3] - frames[:, 1, :3, 3])[:, :2], x1[:, :2])
+    assert h.min() < -0.1 and h.max() > 0.1  # the wrist centre crosses over joint 2
+    sol = ikine_a(robot, T)
+    k = configuration_index("front/up/noflip")
+    assert np.all(np.abs(wrap_angle(sol.q[:, k] - q)).max(axis=1) < 1e-7)
+    # the other elbow branch never matches this motion
+    k = configuration_index("front/down/noflip")
+    assert np.all(np.abs(wrap_angle(sol.q[:, k] - q)).max(axis=1) > 1e-3)

@@ -11,7 +11,7 @@ import numpy as np
 from weldplace.cell.placement import UNITS, VARIABLES
 from weldplace.cli.common import compile_notice, emit_json, json_option
 from weldplace.cli.options import problem_options, spec_from_options
-from weldplace.objective.report import point_rows, write_csv_atomic
+from weldplace.objective.report import point_failures, point_rows, write_csv_atomic
 from weldplace.robot.ik import CONFIGURATIONS
 
 
@@ -50,6 +50,10 @@ def evaluate(placement, points_file, as_json, **case):
     with compile_notice():
         ev = problem.evaluate(P)
     rows = point_rows(problem, P, ev)
+    failures = [f for f in point_failures(problem, P, ev) if f is not None]
+    counts = {}
+    for f in failures:
+        counts[f["reason"]] = counts.get(f["reason"], 0) + 1
     if points_file is not None:
         write_csv_atomic(points_file, rows)
     feasible = bool(ev.feasible[0])
@@ -62,6 +66,9 @@ def evaluate(placement, points_file, as_json, **case):
         "S_P_reachable": float(ev.S_P[0]),
         "n_points": problem.n_points,
         "ik_violations": int(ev.ik_violations[0]),
+        "jumps": int(ev.jumps[0]),
+        "failure_counts": counts,
+        "failures": failures,
         "cell_violation": float(ev.cell_violation[0]),
         "violation": float(ev.violation[0]),
         "configuration": CONFIGURATIONS[int(ev.configuration[0])],
@@ -90,13 +97,16 @@ def evaluate(placement, points_file, as_json, **case):
         click.echo(f"wrist      min |theta5| = {th5:.1f}°")
     else:
         click.echo("INFEASIBLE")
-        click.echo(
-            f"  seam points failing IK, joint limits or continuity: "
-            f"{doc['ik_violations']} of {problem.n_points}"
-        )
+        for reason, count in counts.items():
+            click.echo(f"  {reason}: {count} of {problem.n_points} seam points")
+        for f in failures[:5]:
+            click.echo(f"    point {f['point']}: {f['text']}")
+        if len(failures) > 5:
+            click.echo(f"    ... {len(failures) - 5} more (--points FILE.csv lists every point)")
         if doc["cell_violation"] > 0:
             click.echo(
-                f"  cell intrusion (floor or robot keep-out): {1e3 * doc['cell_violation']:.1f} mm"
+                f"  cell intrusion of fixture or seam (floor or robot keep-out): "
+                f"{1e3 * doc['cell_violation']:.1f} mm"
             )
     if points_file is not None:
         click.echo(f"per-point table: {points_file}")

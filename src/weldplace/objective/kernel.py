@@ -33,6 +33,8 @@ N_GEO = 10
 #: reach deficit (0 where reachable)
 ROW_Q, ROW_LE, ROW_S, ROW_TH5, ROW_DEFICIT = 0, 6, 9, 10, 11
 N_ROWS = 12
+#: per-point failure codes, in the order they take precedence (the first reason is kept)
+OK, UNREACHABLE, LIMIT, JUMP = 0, 1, 2, 3
 
 # Cephes atan (S. L. Moshier): rational approximation after range reduction, relative
 # error ~1e-16; written with selects only so that it vectorises (libm's atan2 does not,
@@ -186,8 +188,7 @@ def solve_points(Rw, tw, S, geo, off, invK, tool_R, tool_t, F_t, cfg, out):
         deficit = acb - 1.0 if acb > 1.0 + 1e-9 else 0.0
         cb = min(1.0, max(-1.0, cbr))
         sbm = math.sqrt(max(0.0, 1.0 - cb * cb))
-        sgn = 1.0 if dr >= 0.0 else -1.0
-        sbeta = selb * sgn * sbm
+        sbeta = selb * sbm  # the elbow branch is the sign of beta (SPEC §2)
         A, B = a2 + L3 * cb, L3 * sbeta
         iD2 = 1.0 / D2
         c2, s2 = (dr * A + dh * B) * iD2, (dh * A - dr * B) * iD2
@@ -268,22 +269,34 @@ def solve_points(Rw, tw, S, geo, off, invK, tool_R, tool_t, F_t, cfg, out):
         out[11, i] = deficit
 
 
+@njit(cache=True, inline="always")
+def _mark(code, joint, amount, i, kind, j, value):
+    """Record failure ``kind`` of joint ``j`` at point ``i`` unless an earlier reason
+    (a lower code: unreachable, then joint limit, then jump) is already recorded."""
+    if code[i] == OK or kind < code[i]:
+        code[i] = kind
+        joint[i] = j
+        amount[i] = value
+
+
 @njit(cache=True, error_model="numpy")
-def follow_joints(buf, qlo, qhi, max_step, fail, excess):
+def follow_joints(buf, qlo, qhi, max_step, code, joint, amount, excess):
     """Follow every joint continuously along the seam and check it against its limits.
 
     The joint rows of ``buf`` are unwrapped in place and shifted by whole turns so that
     the whole trajectory fits the limits when any shift does (the turn nearest zero at
-    the start). Marks ``fail[i]`` and adds to ``excess[i]`` [rad] for limit breaches and
-    for steps between neighbouring reachable points larger than ``max_step`` (a branch
-    jump mid-weld). ``fail`` and ``excess`` arrive holding unreachability and reach deficit.
+    the start). Records in ``code``/``joint``/``amount`` the first reason each point fails
+    (`LIMIT`: radians beyond the limit; `JUMP`: the step [rad] between neighbouring
+    reachable points larger than ``max_step``, a branch change mid-weld) and adds the
+    excess [rad] to ``excess``. ``code`` arrives holding `UNREACHABLE` (``excess`` the
+    reach deficit) or `OK`.
     """
     n = buf.shape[1]
     u = np.empty(n)
     d = np.empty(n)
     all_ok = True
     for i in range(n):
-        all_ok &= not fail[i]
+        all_ok &= code[i] == OK
     for j in range(6):
         row = buf[ROW_Q + j]
         if all_ok:
@@ -296,7 +309,7 @@ def follow_joints(buf, qlo, qhi, max_step, fail, excess):
             for i in range(1, n):
                 step = abs(d[i])
                 if step > max_step:
-                    fail[i] = True
+                    _mark(code, joint, amount, i, JUMP, j, step)
                     excess[i] += step - max_step
         else:
             first = True
@@ -311,7 +324,7 @@ def follow_joints(buf, qlo, qhi, max_step, fail, excess):
                 else:
                     step = wrap(row[i] - prev_raw)
                     if abs(step) > max_step:
-                        fail[i] = True
+                        _mark(code, joint, amount, i, JUMP, j, abs(step))
                         excess[i] += abs(step) - max_step
                     val = prev_u + step
                 prev_raw = row[i]
@@ -339,7 +352,7 @@ def follow_joints(buf, qlo, qhi, max_step, fail, excess):
             row[i] = val
             over = max(lo - val, val - hi)
             if over > LIMIT_TOL:
-                fail[i] = True
+                _mark(code, joint, amount, i, LIMIT, j, over)
                 excess[i] += over
 
 
@@ -392,21 +405,26 @@ def evaluate_batch(
     height,
     S_P,
     n_fail,
+    n_jump,
     excess_sum,
     cell_viol,
     min_th5,
     chosen,
     q_out,
     ind_out,
-    fail_out,
+    code_out,
+    joint_out,
+    amount_out,
 ):
     """Evaluate ``m`` placements ``P (m, 6)`` [m, °] on the seam ``S (12, n)``.
 
     For each placement the configurations in ``configs`` are tried and the best is kept:
     the feasible one with the largest S_P, else the one with the smallest violation.
-    Outputs: ``(m,)`` summaries and the per-point arrays ``q_out (m, n, 6)``,
-    ``ind_out (m, n, 5)`` (L_e, L_a2, L_a3, S, theta5; NaN where unreachable) and
-    ``fail_out (m, n)`` of the configuration kept.
+    Outputs: ``(m,)`` summaries (``n_fail`` points failing anything, ``n_jump`` of them
+    failing first by a jump) and the per-point arrays of the configuration kept:
+    ``q_out (m, n, 6)``, ``ind_out (m, n, 5)`` (L_e, L_a2, L_a3, S, theta5; NaN where
+    unreachable) and the first failure reason ``code_out``, ``joint_out``,
+    ``amount_out (m, n)`` (see `follow_joints`).
     """
     m, n = P.shape[0], S.shape[1]
     for t in prange(m):
@@ -422,22 +440,28 @@ def evaluate_batch(
         else:
             cell_viol[t] = 0.0
         buf = np.empty((N_ROWS, n))
-        fail = np.empty(n, dtype=np.bool_)
+        code = np.empty(n, dtype=np.int8)
+        joint = np.empty(n, dtype=np.int8)
+        amount = np.empty(n)
         exc = np.empty(n)
         best0, best1 = np.inf, np.inf
         for c in range(configs.shape[0]):
             solve_points(Rw, tw, S, geo, off, invK, tool_R, tool_t, F_t, configs[c], buf)
             for i in range(n):
                 exc[i] = buf[ROW_DEFICIT, i]
-                fail[i] = exc[i] > 0.0
-            follow_joints(buf, qlo, qhi, max_step, fail, exc)
+                code[i] = UNREACHABLE if exc[i] > 0.0 else OK
+                joint[i] = -1
+                amount[i] = exc[i]
+            follow_joints(buf, qlo, qhi, max_step, code, joint, amount, exc)
             nf = 0
+            nj = 0
             es = 0.0
             total = 0.0
             for i in range(n):
-                if fail[i]:
+                if code[i] != OK:
                     nf += 1
                     es += exc[i]
+                    nj += code[i] == JUMP
                 if buf[ROW_DEFICIT, i] == 0.0:
                     total += buf[ROW_S, i]
             # rank: feasible by -S_P, infeasible by point violations (the cell is shared)
@@ -448,11 +472,14 @@ def evaluate_batch(
             best0, best1 = key0, key1
             S_P[t] = total
             n_fail[t] = nf
+            n_jump[t] = nj
             excess_sum[t] = es
             chosen[t] = configs[c]
             th5 = np.inf
             for i in range(n):
-                fail_out[t, i] = fail[i]
+                code_out[t, i] = code[i]
+                joint_out[t, i] = joint[i]
+                amount_out[t, i] = amount[i]
                 reach = buf[ROW_DEFICIT, i] == 0.0
                 if reach:
                     th5 = min(th5, abs(buf[ROW_TH5, i]))

@@ -11,10 +11,11 @@ import numpy as np
 
 from weldplace.cell.placement import VARIABLES
 from weldplace.errors import InputError
+from weldplace.objective.kernel import JUMP, LIMIT, UNREACHABLE
 from weldplace.objective.problem import CELL_TOL, Problem
 
 #: reasons, in the order they are reported (the first that applies)
-REASONS = ("feasible", "out of reach (IK)", "joint limit or jump", "cell (floor, keep-out)")
+REASONS = ("feasible", "out of reach (IK)", "joint limit", "joint jump", "cell (floor, keep-out)")
 
 
 @dataclass
@@ -32,11 +33,10 @@ def failure_reason(ev, k: int) -> int:
     """Index into `REASONS` for placement ``k`` of an `Evaluation`."""
     if ev.feasible[k]:
         return 0
-    if np.any(np.isnan(ev.q[k, :, 0])):
-        return 1
-    if ev.ik_violations[k] > 0:
-        return 2
-    return 3 if ev.cell_violation[k] > CELL_TOL else 2
+    for code, index in ((UNREACHABLE, 1), (LIMIT, 2), (JUMP, 3)):
+        if np.any(ev.reason[k] == code):
+            return index
+    return 4 if ev.cell_violation[k] > CELL_TOL else 0
 
 
 def landscape(

@@ -40,7 +40,8 @@ class Evaluation:
 
     S_P: np.ndarray  #: Σ S_i (Eq. 21); meaningful where feasible
     feasible: np.ndarray  #: bool
-    ik_violations: np.ndarray  #: seam points failing IK, joint limits or continuity
+    ik_violations: np.ndarray  #: seam points out of reach or past a joint limit
+    jumps: np.ndarray  #: seam points whose first failure is a joint jump (> max step)
     cell_violation: np.ndarray  #: intrusion into floor or keep-out cylinder [m]
     violation: np.ndarray  #: graded violation used by Deb's rules (0 where feasible)
     configuration: np.ndarray  #: index into `CONFIGURATIONS` of the kept configuration
@@ -50,7 +51,14 @@ class Evaluation:
     L_a2: np.ndarray  #: (m, n) [m]
     L_a3: np.ndarray  #: (m, n) [m]
     S: np.ndarray  #: (m, n)
-    point_ok: np.ndarray  #: (m, n) bool: reachable, within limits, no jump
+    reason: np.ndarray  #: (m, n) int8 first failure per point: `kernel.OK`, `UNREACHABLE`, …
+    reason_joint: np.ndarray  #: (m, n) int8 the joint (0-based) of a limit or jump, else −1
+    reason_amount: np.ndarray  #: (m, n) reach deficit |cos β| − 1, or [rad] past the limit / jump
+
+    @property
+    def point_ok(self) -> np.ndarray:
+        """``(m, n)`` bool: reachable, within limits, no jump."""
+        return self.reason == kernel.OK
 
     @property
     def fitness(self) -> np.ndarray:
@@ -141,10 +149,12 @@ class Problem:
             raise InputError("placements must be finite numbers")
         m, n = len(P), self.seam.n
         S_P, exc, cellv, th5 = (np.empty(m) for _ in range(4))
-        n_fail, chosen = np.empty(m, np.int64), np.empty(m, np.int64)
+        n_fail, n_jump, chosen = (np.empty(m, np.int64) for _ in range(3))
         q, ind = np.empty((m, n, 6)), np.empty((m, n, 5))
-        fail = np.empty((m, n), np.bool_)
-        kernel.evaluate_batch(P, *self._args, S_P, n_fail, exc, cellv, th5, chosen, q, ind, fail)
+        code, joint, amount = np.empty((m, n), np.int8), np.empty((m, n), np.int8), np.empty((m, n))
+        kernel.evaluate_batch(
+            P, *self._args, S_P, n_fail, n_jump, exc, cellv, th5, chosen, q, ind, code, joint, amount
+        )
         cell_bad = cellv > CELL_TOL
         feasible = (n_fail == 0) & ~cell_bad
         violation = np.where(
@@ -153,7 +163,8 @@ class Problem:
         return Evaluation(
             S_P=S_P,
             feasible=feasible,
-            ik_violations=n_fail,
+            ik_violations=n_fail - n_jump,
+            jumps=n_jump,
             cell_violation=cellv,
             violation=violation,
             configuration=chosen,
@@ -163,7 +174,9 @@ class Problem:
             L_a2=ind[..., 1],
             L_a3=ind[..., 2],
             S=ind[..., 3],
-            point_ok=~fail,
+            reason=code,
+            reason_joint=joint,
+            reason_amount=amount,
         )
 
     def fitness(self, P: np.ndarray) -> np.ndarray:

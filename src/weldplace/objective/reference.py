@@ -15,6 +15,7 @@ import numpy as np
 
 from weldplace.cell.placement import placement_pose
 from weldplace.geometry import wrap_angle
+from weldplace.objective.kernel import JUMP, LIMIT, OK, UNREACHABLE
 from weldplace.objective.problem import AUTO, CELL_TOL, CELL_WEIGHT, Problem
 from weldplace.robot.ik import configuration_index, ikine_a, wrist_centre
 from weldplace.stability.indices import pose_indices
@@ -27,13 +28,20 @@ class ReferenceResult:
     S_P: float
     feasible: bool
     ik_violations: int
+    jumps: int
     cell_violation: float
     violation: float
     configuration: int
     min_theta5_deg: float
     q: np.ndarray  #: (n, 6) [rad], followed along the seam
     S: np.ndarray  #: (n,)
-    point_ok: np.ndarray  #: (n,)
+    reason: np.ndarray  #: (n,) first failure code per point (`kernel.OK`, …)
+    reason_joint: np.ndarray  #: (n,) joint index of a limit or jump, else −1
+    reason_amount: np.ndarray  #: (n,) reach deficit, or [rad] past the limit / jump
+
+    @property
+    def point_ok(self) -> np.ndarray:
+        return self.reason == OK
 
 
 def reference_evaluate(problem: Problem, P: np.ndarray) -> ReferenceResult:
@@ -50,21 +58,24 @@ def reference_evaluate(problem: Problem, P: np.ndarray) -> ReferenceResult:
         key = (0.0, -res[0]) if res[1] == 0 else (1.0 + res[1] + res[2], 0.0)
         if best is None or _better(key, best[0]):
             best = (key, k, res)
-    _, k, (S_P, n_fail, excess, q, S, ok, th5) = best
+    _, k, (S_P, n_fail, excess, q, S, why, th5) = best
     cell_bad = cell > CELL_TOL
     feasible = n_fail == 0 and not cell_bad
     violation = 0.0 if feasible else n_fail + excess + (CELL_WEIGHT * cell if cell_bad else 0.0)
     return ReferenceResult(
         S_P=S_P,
         feasible=feasible,
-        ik_violations=n_fail,
+        ik_violations=n_fail - int(np.sum(why[0] == JUMP)),
+        jumps=int(np.sum(why[0] == JUMP)),
         cell_violation=cell,
         violation=violation,
         configuration=k,
         min_theta5_deg=th5,
         q=q,
         S=S,
-        point_ok=ok,
+        reason=why[0],
+        reason_joint=why[1],
+        reason_amount=why[2],
     )
 
 
@@ -93,11 +104,16 @@ def _one_configuration(problem: Problem, T: np.ndarray, k: int):
             theta5.append(abs(wrap_angle(q[i, 4] + robot.offset[4])))
         else:
             excess[i] = _reach_deficit(problem, T[i], shoulder=k // 4)
-    fail = ~reach
-    _follow(q, reach, robot.qlim, math.radians(problem.max_step_deg), fail, excess)
+    why = (
+        np.where(reach, OK, UNREACHABLE).astype(np.int8),
+        np.full(n, -1, dtype=np.int8),
+        excess.copy(),
+    )
+    _follow(q, reach, robot.qlim, math.radians(problem.max_step_deg), why, excess)
+    fail = why[0] != OK
     S_P = float(np.sum(S[reach]))
     th5 = math.degrees(min(theta5)) if theta5 else math.inf
-    return S_P, int(fail.sum()), float(excess[fail].sum()), q, S, ~fail, th5
+    return S_P, int(fail.sum()), float(excess[fail].sum()), q, S, why, th5
 
 
 def _reach_deficit(problem: Problem, T: np.ndarray, shoulder: int) -> float:
@@ -110,8 +126,17 @@ def _reach_deficit(problem: Problem, T: np.ndarray, shoulder: int) -> float:
     return abs(cb) - 1.0
 
 
-def _follow(q, ok, qlim, max_step, fail, excess) -> None:
-    """Unwrap each joint along the seam, shift by whole turns into the limits, flag jumps."""
+def _follow(q, ok, qlim, max_step, why, excess) -> None:
+    """Unwrap each joint along the seam, shift by whole turns into the limits, flag jumps.
+
+    ``why = (code, joint, amount)`` keeps the first reason each point fails: unreachable
+    before a joint limit before a jump, and the lowest joint among equals.
+    """
+
+    def mark(i, kind, j, value):
+        if why[0][i] == OK or kind < why[0][i]:
+            why[0][i], why[1][i], why[2][i] = kind, j, value
+
     idx = np.flatnonzero(ok)
     if len(idx) == 0:
         return
@@ -123,7 +148,7 @@ def _follow(q, ok, qlim, max_step, fail, excess) -> None:
         u = np.concatenate([[raw[0]], raw[0] + np.cumsum(steps)])
         for t, d in enumerate(steps, start=1):
             if abs(d) > max_step:
-                fail[idx[t]] = True
+                mark(idx[t], JUMP, j, abs(d))
                 excess[idx[t]] += abs(d) - max_step
         lo, hi = qlim[j]
         shifts = [
@@ -139,9 +164,9 @@ def _follow(q, ok, qlim, max_step, fail, excess) -> None:
         val = u + 2 * math.pi * kk
         q[idx, j] = val
         over = np.maximum(lo - val, val - hi)
-        bad = over > LIMIT_TOL
-        fail[idx[bad]] = True
-        excess[idx[bad]] += over[bad]
+        for t in np.flatnonzero(over > LIMIT_TOL):
+            mark(idx[t], LIMIT, j, over[t])
+            excess[idx[t]] += over[t]
 
 
 def cell_violation_reference(problem: Problem, P: np.ndarray) -> float:

@@ -10,7 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from weldplace.objective.problem import Evaluation, Problem
+from weldplace.objective.kernel import JUMP, LIMIT, UNREACHABLE
+from weldplace.objective.problem import CELL_TOL, Evaluation, Problem
 
 POINT_COLUMNS = (
     "point",
@@ -29,19 +30,19 @@ POINT_COLUMNS = (
     "L_a3_m",
     "S",
     "ok",
+    "reason",
 )
 
 
 def point_rows(problem: Problem, P: np.ndarray, ev: Evaluation, k: int = 0) -> list[dict]:
     """One row per seam point of placement ``k`` of ``ev``: position in the base frame [mm],
-    arc length [mm], joint angles [°], L_e [N/µm], L_a2, L_a3 [m], S, ok."""
-    from weldplace.cell.placement import placement_pose
-
-    Tw = placement_pose(np.asarray(P, dtype=float))
-    pts = problem.seam.points @ Tw[:3, :3].T + Tw[:3, 3]
+    arc length [mm], joint angles [°], L_e [N/µm], L_a2, L_a3 [m], S, ok and the first
+    reason the point fails (`point_failures`)."""
+    pts = _placed_points(problem, P)
     s = np.concatenate(
         [[0.0], np.cumsum(np.linalg.norm(np.diff(problem.seam.points, axis=0), axis=1))]
     )
+    failures = point_failures(problem, P, ev, k)
     rows = []
     for i in range(problem.seam.n):
         q = np.rad2deg(ev.q[k, i])
@@ -53,10 +54,85 @@ def point_rows(problem: Problem, P: np.ndarray, ev: Evaluation, k: int = 0) -> l
             L_a2_m=_num(ev.L_a2[k, i]),
             L_a3_m=_num(ev.L_a3[k, i]),
             S=_num(ev.S[k, i]),
-            ok=bool(ev.point_ok[k, i]),
+            ok=failures[i] is None,
+            reason="" if failures[i] is None else failures[i]["text"],
         )
         rows.append(row)
     return rows
+
+
+def _placed_points(problem: Problem, P: np.ndarray) -> np.ndarray:
+    from weldplace.cell.placement import placement_pose
+
+    Tw = placement_pose(np.asarray(P, dtype=float))
+    return problem.seam.points @ Tw[:3, :3].T + Tw[:3, 3]
+
+
+def point_failures(problem: Problem, P: np.ndarray, ev: Evaluation, k: int = 0) -> list:
+    """The first reason each seam point of placement ``k`` fails, or None where it is fine.
+
+    In order: ``unreachable`` (the wrist centre is ``by_mm`` out of the arm's reach),
+    ``joint limit`` (``joint`` 1–6 past its limit by ``by_deg``), ``jump`` (``joint``
+    steps ``step_deg`` from the previous point: a branch change mid-weld), ``cell`` (the
+    seam point ``depth_mm`` below the floor or inside the keep-out cylinder). Each entry
+    also has ``point`` (1-based) and a one-line ``text``.
+    """
+    pts = _placed_points(problem, P)
+    depth = _cell_depth(problem, pts) if problem.cell.enabled else np.zeros(len(pts))
+    out = []
+    for i in range(problem.seam.n):
+        code, j, amount = int(ev.reason[k, i]), int(ev.reason_joint[k, i]) + 1, ev.reason_amount
+        amount = float(amount[k, i])
+        if code == UNREACHABLE:
+            mm = 1e3 * _reach_gap(problem, P, i, int(ev.configuration[k]))
+            item = {"reason": "unreachable", "by_mm": mm, "text": f"out of reach by {mm:.1f} mm"}
+        elif code == LIMIT:
+            deg = math.degrees(amount)
+            item = {
+                "reason": "joint limit",
+                "joint": j,
+                "by_deg": deg,
+                "text": f"q{j} past its limit by {deg:.2f}°",
+            }
+        elif code == JUMP:
+            deg = math.degrees(amount)
+            item = {
+                "reason": "jump",
+                "joint": j,
+                "step_deg": deg,
+                "text": f"q{j} jumps {deg:.1f}° from the previous point",
+            }
+        elif depth[i] > CELL_TOL:
+            mm = 1e3 * depth[i]
+            item = {"reason": "cell", "depth_mm": mm, "text": f"in the floor or keep-out {mm:.1f} mm"}
+        else:
+            out.append(None)
+            continue
+        out.append({"point": i + 1, **item})
+    return out
+
+
+def _cell_depth(problem: Problem, pts: np.ndarray) -> np.ndarray:
+    """How deep each point ``(n, 3)`` [m] is below the floor plus inside the keep-out [m]."""
+    c = problem.cell
+    floor = np.maximum(0.0, -pts[:, 2])
+    inside = (pts[:, 2] >= 0.0) & (pts[:, 2] <= c.keepout_height)
+    cyl = np.where(inside, np.maximum(0.0, c.keepout_radius - np.hypot(pts[:, 0], pts[:, 1])), 0.0)
+    return floor + cyl
+
+
+def _reach_gap(problem: Problem, P: np.ndarray, i: int, config: int) -> float:
+    """How far [m] the wrist centre at seam point ``i`` lies outside the annulus that the
+    upper arm and the forearm link can reach, in the arm plane of the configuration."""
+    from weldplace.cell.placement import placement_pose
+    from weldplace.robot.ik import wrist_centre
+
+    r = problem.robot
+    w = wrist_centre(r, placement_pose(np.asarray(P, dtype=float)) @ problem.seam.poses[i])
+    radial = math.hypot(w[0], w[1]) * (1.0 if config // 4 == 0 else -1.0)
+    D = math.hypot(radial - r.a[1], w[2] - r.d[0])
+    a2, L3 = r.a[2], math.hypot(r.a[3], r.d[3])
+    return max(D - (a2 + L3), abs(a2 - L3) - D, 0.0)
 
 
 def _num(v: float) -> float | None:

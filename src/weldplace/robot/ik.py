@@ -7,7 +7,12 @@ the wrist centre, so position and orientation decouple (SPEC §2):
 
 * shoulder: ``theta1 = atan2(w_y, w_x)`` ("front") or that + 180° ("back");
 * elbow: planar two-link problem (``a2`` and ``L3 = hypot(a3, d4)``) in the arm plane;
-  "up" means the elbow lies above the line from joint 2 to the wrist centre;
+  the branch is named by the sign of the planar elbow angle ``beta = theta3 + psi``
+  (the angle from the upper arm to the joint-3 → wrist link): "up" is ``beta ≤ 0``,
+  "down" ``beta > 0``. So named, a branch changes only where the arm stretches or folds
+  (``|cos beta| = 1``), as the arm bit of a controller's status word does; naming it
+  by the side of the shoulder–wrist line would flip when the wrist centre passes over
+  joint 2 although the arm moves smoothly;
 * wrist: ``Rx(90°)ᵀ · R03ᵀ · R6 = Rz(theta4) · Ry(theta5) · Rz(theta6)``;
   "noflip" has ``theta5 ≥ 0``.
 """
@@ -131,10 +136,8 @@ def ikine_a(robot: Robot, T: np.ndarray) -> IKSolution:
         cb = (dr**2 + dh**2 - a2**2 - L3**2) / (2.0 * a2 * L3)
         ok = np.abs(cb) <= 1.0 + _TOL
         acb = np.arccos(np.clip(cb, -1.0, 1.0))
-        sgn = np.where(dr >= 0.0, 1.0, -1.0)
         for e in range(2):
-            # sin(beta) of sign -sgn(dr) puts the elbow above the shoulder-wrist line
-            beta = -sgn * acb if e == 0 else sgn * acb
+            beta = -acb if e == 0 else acb  # "up": beta <= 0 (SPEC §2)
             th2 = np.arctan2(dh, dr) - np.arctan2(L3 * np.sin(beta), a2 + L3 * np.cos(beta))
             th3 = beta - psi
             R03 = rotz(th1) @ rotx(np.pi / 2) @ rotz(th2 + th3)
