@@ -52,7 +52,9 @@ def test_unreachable_points_say_by_how_much(problem, robot):
 
 def test_limit_and_jump_reasons_name_the_joint(problem, robot):
     rng = np.random.default_rng(5)
-    X = np.array([1.5, 0.0, 0.5, 0.0, -40.0, 0.0]) + rng.normal(0, [0.3, 0, 0.3, 60, 40, 40], (400, 6))
+    X = np.array([1.5, 0.0, 0.5, 0.0, -40.0, 0.0]) + rng.normal(
+        0, [0.3, 0, 0.3, 60, 40, 40], (400, 6)
+    )
     ev = problem.evaluate(X)
     seen = set()
     for k in range(len(X)):

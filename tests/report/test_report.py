@@ -37,7 +37,12 @@ def test_failure_reasons(problem):
     ev = problem.evaluate(P)
     reasons = [REASONS[failure_reason(ev, k)] for k in range(3)]
     assert reasons[0] == "feasible" and reasons[1] == "out of reach (IK)"
-    assert reasons[2] in ("cell (floor, keep-out)", "out of reach (IK)", "joint limit", "joint jump")
+    assert reasons[2] in (
+        "cell (floor, keep-out)",
+        "out of reach (IK)",
+        "joint limit",
+        "joint jump",
+    )
 
 
 def test_landscape_grid_matches_direct_evaluation(problem):

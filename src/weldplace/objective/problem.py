@@ -153,7 +153,20 @@ class Problem:
         q, ind = np.empty((m, n, 6)), np.empty((m, n, 5))
         code, joint, amount = np.empty((m, n), np.int8), np.empty((m, n), np.int8), np.empty((m, n))
         kernel.evaluate_batch(
-            P, *self._args, S_P, n_fail, n_jump, exc, cellv, th5, chosen, q, ind, code, joint, amount
+            P,
+            *self._args,
+            S_P,
+            n_fail,
+            n_jump,
+            exc,
+            cellv,
+            th5,
+            chosen,
+            q,
+            ind,
+            code,
+            joint,
+            amount,
         )
         cell_bad = cellv > CELL_TOL
         feasible = (n_fail == 0) & ~cell_bad

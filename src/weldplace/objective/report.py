@@ -104,7 +104,11 @@ def point_failures(problem: Problem, P: np.ndarray, ev: Evaluation, k: int = 0) 
             }
         elif depth[i] > CELL_TOL:
             mm = 1e3 * depth[i]
-            item = {"reason": "cell", "depth_mm": mm, "text": f"in the floor or keep-out {mm:.1f} mm"}
+            item = {
+                "reason": "cell",
+                "depth_mm": mm,
+                "text": f"in the floor or keep-out {mm:.1f} mm",
+            }
         else:
             out.append(None)
             continue
