@@ -18,7 +18,7 @@ def test_optimize_json_contract_and_reproducibility():
     doc = json.loads(a.stdout)
     for key in ("method", "seed", "placement", "S_P", "nfev", "feasible"):
         assert key in doc
-    assert doc["method"] == "de" and doc["seed"] == 3 and doc["nfev"] <= 1500
+    assert doc["method"] == "multistart" and doc["seed"] == 3 and doc["nfev"] <= 1500
     assert doc["feasible"] and len(doc["placement"]) == 6 and doc["placement"][1] == 0.0
     b = json.loads(run("optimize", *QUICK, "--seed", "3", "--json").stdout)
     assert b["placement"] == doc["placement"] and b["S_P"] == doc["S_P"]

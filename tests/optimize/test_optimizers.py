@@ -38,7 +38,7 @@ def test_sphere(method):
     assert sphere(res.x[None])[0] == pytest.approx(res.fun)
 
 
-@pytest.mark.parametrize("method", ["ddpso", "spso2011", "cmaes", "de"])
+@pytest.mark.parametrize("method", ["multistart", "ddpso", "spso2011", "cmaes", "de"])
 def test_shifted_rastrigin_2d(method):
     lo, hi = -5.12 * np.ones(2), 5.12 * np.ones(2)
     best = min(METHODS[method]().minimize(rastrigin, lo, hi, 8000, seed=s).fun for s in range(3))

@@ -14,7 +14,7 @@ from weldplace.cli.common import compile_notice, emit_json, json_option, out_opt
 from weldplace.cli.options import problem_options, spec_from_options
 from weldplace.objective.report import point_rows, write_csv_atomic, write_text_atomic
 from weldplace.optimize import METHODS
-from weldplace.study.run import DEFAULT_METHOD, PAPER_BUDGET, optimize_placement
+from weldplace.study.run import DEFAULT_METHOD, PAPER_BUDGET, make_optimizer, optimize_placement
 
 
 def parse_settings(items: tuple[str, ...]) -> dict:
@@ -40,8 +40,9 @@ method_option = click.option(
     type=click.Choice(list(METHODS)),
     default=DEFAULT_METHOD,
     show_default=True,
-    help="Optimizer. de (default) reaches the best known S_P in 99 of 100 seeds on the "
-    "default case; pso and ddpso are the paper's methods.",
+    help="Optimizer. multistart (default) reaches within 1 % of the best known S_P in at "
+    "least 95 % of seeds on every built-in seam and a suite of 12 others; pso and ddpso "
+    "are the paper's methods.",
 )
 set_option = click.option(
     "--set",
@@ -60,10 +61,17 @@ budget_option = click.option(
 )
 
 
-@click.command(short_help="Best placement of the weldment (default method de).")
+@click.command(short_help="Best placement of the weldment (default method multistart).")
 @method_option
 @click.option("--seed", type=int, default=0, show_default=True, help="Random seed of the run.")
-@budget_option
+@click.option(
+    "--budget",
+    type=click.IntRange(min=1),
+    default=None,
+    metavar="EVALS",
+    help="Objective evaluations (placements) of the run. Default: the method's own, "
+    "500,000 for multistart (about 1-3 s), 25,000 (the paper's 50 × 500) for the others.",
+)
 @set_option
 @problem_options()
 @out_option("Write result.json (placement, settings, seed, version) and points.csv.")
@@ -80,6 +88,8 @@ def optimize(method, seed, budget, settings, out_dir, as_json, **case):
     show = sys.stderr.isatty() and not as_json
     with compile_notice():
         problem.evaluate(problem.bounds.lo)
+    if budget is None:
+        budget = make_optimizer(method, opts).default_budget
     if show:
         with click.progressbar(
             length=budget, label=f"{method}, seed {seed}", file=sys.stderr, show_eta=True
@@ -102,6 +112,7 @@ def optimize(method, seed, budget, settings, out_dir, as_json, **case):
         "nfev": record["nfev"],
         "feasible": record["feasible"],
         "configuration": record["configuration"],
+        "agreement": record["agreement"],
         "elapsed_s": record["elapsed_s"],
     }
     if out_dir is not None:
@@ -138,6 +149,12 @@ def optimize(method, seed, budget, settings, out_dir, as_json, **case):
             "INFEASIBLE: no feasible placement found within the budget "
             f"({record['ik_violations']} seam points fail, cell intrusion "
             f"{1e3 * record['cell_violation']:.0f} mm)"
+        )
+    ag = record["agreement"]
+    if ag is not None:
+        click.echo(
+            f"agreement  {ag['agreeing']} of {ag['restarts']} independent restarts reach this "
+            f"S_P within {100 * ag['within']:g} %"
         )
     if out_dir is not None:
         click.echo(f"written    {out_dir / 'result.json'}, {out_dir / 'points.csv'}")

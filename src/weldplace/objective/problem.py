@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -139,6 +139,19 @@ class Problem:
     @property
     def n_points(self) -> int:
         return self.seam.n
+
+    def coarse(self, count: int) -> Problem:
+        """The same problem on ``count`` of the seam's points (ends kept), for a first search.
+
+        The largest joint step allowed between neighbouring points grows with the gap
+        (capped at 120°), so smooth motions are not taken for jumps; feasibility and S_P
+        of the coarse problem only approximate the full one.
+        """
+        if count >= self.seam.n:
+            return self
+        seam = self.seam.subsample(count)
+        gap = (self.seam.n - 1) / (seam.n - 1)
+        return replace(self, seam=seam, max_step_deg=min(self.max_step_deg * gap, 120.0))
 
     def evaluate(self, P: np.ndarray) -> Evaluation:
         """Evaluate placements ``P : (m, 6)`` or ``(6,)`` [m, m, m, °, °, °]."""

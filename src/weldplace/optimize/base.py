@@ -59,13 +59,14 @@ class Objective:
     Works in the free variables only; ``full(z)`` maps them back to all variables.
     """
 
-    def __init__(self, fn: BatchFunction, lower, upper, budget: int, callback=None):
+    def __init__(self, fn: BatchFunction, lower, upper, budget: int, callback=None, coarse=None):
         lower, upper = np.asarray(lower, dtype=float), np.asarray(upper, dtype=float)
         if lower.shape != upper.shape or np.any(lower > upper):
             raise InputError("bounds: lower must not exceed upper")
         if budget < 1:
             raise InputError(f"budget must be at least 1 evaluation, got {budget}")
         self.fn = fn
+        self.coarse_fn = coarse
         self.lower_all, self.upper_all = lower, upper
         self.free = lower < upper
         self.lo, self.hi = lower[self.free], upper[self.free]
@@ -108,6 +109,24 @@ class Objective:
             self.callback(self.nfev, self.best_f)
         return f
 
+    def coarse(self, Z: np.ndarray) -> np.ndarray:
+        """Values of a cheaper approximation of the objective (the coarse seam) at
+        free-variable points ``Z (k, dim)``; each counts one evaluation, none becomes the
+        best point. Without a coarse function this is the objective itself."""
+        if self.coarse_fn is None:
+            return self(Z)
+        Z = np.atleast_2d(np.asarray(Z, dtype=float))
+        if self.left <= 0:
+            raise BudgetExhausted
+        Z = np.clip(Z[: self.left], self.lo, self.hi)
+        f = np.asarray(self.coarse_fn(self.full(Z)), dtype=float)
+        self.nfev += len(Z)
+        self.history.nfev.append(self.nfev)
+        self.history.best.append(self.best_f)
+        if self.callback is not None:
+            self.callback(self.nfev, self.best_f)
+        return f
+
     def uniform(self, rng: np.random.Generator, k: int) -> np.ndarray:
         """``k`` points uniform in the free box."""
         return self.lo + (self.hi - self.lo) * rng.random((k, self.dim))
@@ -132,11 +151,25 @@ class Optimizer:
 
     name = "optimizer"
 
+    #: evaluations a run gets when the user names no budget
+    default_budget = 25_000
+
     def minimize(
-        self, fn: BatchFunction, lower, upper, budget: int, seed: int, callback=None
+        self,
+        fn: BatchFunction,
+        lower,
+        upper,
+        budget: int,
+        seed: int,
+        callback=None,
+        coarse: BatchFunction | None = None,
     ) -> OptimizeResult:
-        """Minimise ``fn`` (a batch function ``(k, d) → (k,)``) over the box ``[lower, upper]``."""
-        obj = Objective(fn, lower, upper, budget, callback)
+        """Minimise ``fn`` (a batch function ``(k, d) → (k,)``) over the box ``[lower, upper]``.
+
+        ``coarse``, if given, is a cheaper approximation of ``fn`` that methods may use
+        to search before they evaluate ``fn`` (the placement problem on a few seam points).
+        """
+        obj = Objective(fn, lower, upper, budget, callback, coarse)
         rng = np.random.default_rng(seed)
         nit = 0
         message = "budget exhausted"

@@ -61,6 +61,12 @@ class Seam:
         """The same seam with another tool tilt [rad]."""
         return Seam(self.name, self.points, self.normals, self.tangents, tilt, self.fixture)
 
+    def subsample(self, count: int) -> Seam:
+        """Every k-th pose, ``count`` of them (ends kept): a coarse seam for a first search."""
+        idx = np.unique(np.round(np.linspace(0, self.n - 1, max(2, count))).astype(int))
+        pick = (self.points[idx], self.normals[idx], self.tangents[idx])
+        return Seam(self.name, *pick, self.tilt, self.fixture)
+
     def resample(self, spacing: float) -> Seam:
         """Resample to ``spacing`` [m] along the arc length (ends kept, linear in between)."""
         if not spacing > 0.0:

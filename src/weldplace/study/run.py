@@ -12,9 +12,10 @@ from weldplace.errors import InputError
 from weldplace.objective.problem import Evaluation, Problem
 from weldplace.optimize import METHODS
 from weldplace.optimize.base import OptimizeResult
+from weldplace.optimize.multistart import AGREEMENT_TOL, agreement
 from weldplace.robot.ik import CONFIGURATIONS
 
-DEFAULT_METHOD = "de"
+DEFAULT_METHOD = "multistart"
 PAPER_BUDGET = 25_000  # N · G_k = 50 × 500
 
 
@@ -49,6 +50,16 @@ class PlacementRun:
     def S_P(self) -> float | None:
         return float(self.evaluation.S_P[0]) if self.feasible else None
 
+    @property
+    def agreement(self) -> dict | None:
+        """How many independent restarts reached the best value within 0.1 % (methods
+        that restart, e.g. multistart), else None."""
+        bests = self.result.history.extra.get("restart_best")
+        if not bests:
+            return None
+        agreeing, total = agreement(bests)
+        return {"agreeing": agreeing, "restarts": total, "within": AGREEMENT_TOL}
+
     def record(self) -> dict:
         """JSON-ready summary: placement, S_P, feasibility, nfev, history, settings."""
         r, ev = self.result, self.evaluation
@@ -68,6 +79,7 @@ class PlacementRun:
             "nfev": int(r.nfev),
             "nit": int(r.nit),
             "message": r.message,
+            "agreement": self.agreement,
             "configuration": CONFIGURATIONS[int(ev.configuration[0])],
             "ik_violations": int(ev.ik_violations[0]),
             "cell_violation": float(ev.cell_violation[0]),
@@ -82,20 +94,25 @@ def optimize_placement(
     problem: Problem,
     method: str = DEFAULT_METHOD,
     seed: int = 0,
-    budget: int = PAPER_BUDGET,
+    budget: int | None = PAPER_BUDGET,
     settings: dict | None = None,
     callback=None,
 ) -> PlacementRun:
-    """Search the placement that maximises S_P under Deb's rules, within ``budget`` evaluations."""
+    """Search the placement that maximises S_P under Deb's rules, within ``budget`` evaluations
+    (None: the method's own default)."""
     opt = make_optimizer(method, settings)
+    budget = opt.default_budget if budget is None else budget
+    points = getattr(opt, "coarse_points", None)
+    coarse = problem.coarse(points).fitness if points else None
     t0 = time.perf_counter()
     res = opt.minimize(
-        lambda X: problem.evaluate(X).fitness,
+        problem.fitness,
         problem.bounds.lo,
         problem.bounds.hi,
         budget,
         seed,
         callback,
+        coarse=coarse,
     )
     elapsed = time.perf_counter() - t0
     return PlacementRun(res, problem.evaluate(res.x), elapsed, opt.settings())

@@ -100,6 +100,7 @@ def study_stats(
     budget: int,
     reference_value: float | None = None,
     reference_method: str | None = None,
+    reference_source: str = "given",
 ) -> dict:
     """All statistics of a study; the best value known is the best over all runs unless given."""
     all_sp = np.concatenate([_sp(r) for r in by_method.values()])
@@ -109,7 +110,9 @@ def study_stats(
     grid = np.unique(np.linspace(0, budget, 101).astype(int)[1:])
     return {
         "best_known": best,
-        "best_known_source": "given" if reference_value is not None else "best over all runs",
+        "best_known_source": reference_source
+        if reference_value is not None
+        else "best over all runs",
         "reference_method": ref,
         "methods": methods,
         "versus_reference": {

@@ -28,6 +28,7 @@ import numpy as np
 from weldplace import __version__
 from weldplace.cell.placement import VARIABLES
 from weldplace.errors import InputError
+from weldplace.objective.best_known import best_known_for
 from weldplace.objective.report import write_text_atomic
 from weldplace.objective.spec import ProblemSpec
 from weldplace.study.run import PAPER_BUDGET, make_optimizer, optimize_placement
@@ -166,7 +167,10 @@ def write_results(plan: StudyPlan, out: Path, reference: float | None = None) ->
     """stats.json, runs.csv and anytime.csv from the runs on disk."""
     by_method = load_runs(plan, out)
     free = np.array(plan.problem.lower) < np.array(plan.problem.upper)
-    stats = study_stats(by_method, free, plan.budget, reference)
+    source = "given"
+    if reference is None:
+        reference, source = best_known_for(plan.problem), "best known (docs/best-known.md)"
+    stats = study_stats(by_method, free, plan.budget, reference, reference_source=source)
     stats["plan"] = plan.header()
     stats["version"] = __version__
     write_text_atomic(out / "stats.json", json.dumps(stats, indent=2) + "\n")

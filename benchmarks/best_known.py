@@ -1,0 +1,84 @@
+"""Best S_P known for every built-in seam and every seam of the suite (default case otherwise).
+
+Long runs of three methods per seam — multistart with 16 restarts, differential evolution
+with a large population, IPOP CMA-ES — keep the best; the plain per-pose reference
+(`objective.reference`) then re-evaluates it and must agree to 1e-9. Writes
+``src/weldplace/objective/data/best_known.json`` (read by studies and by
+``benchmarks/bench_default.py``), with the method, seed, settings and budget that found
+each value.
+
+    python benchmarks/best_known.py [--seams a,b] [--quick]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from weldplace.objective.reference import reference_evaluate
+from weldplace.objective.spec import ProblemSpec
+from weldplace.objective.best_known import BEST_KNOWN_FILE, case_problem
+from weldplace.seams.builtin import BUILTIN_SEAMS
+from weldplace.seams.suite import SUITE
+from weldplace.study.run import optimize_placement
+
+SEARCHES = [  # (method, settings, budget, seeds)
+    ("multistart", {"restarts": 16}, 2_000_000, (101, 102, 103)),
+    ("de", {"popsize": 50}, 300_000, (101, 102, 103)),
+    ("cmaes", {}, 200_000, (101, 102)),
+]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seams", default=",".join([*BUILTIN_SEAMS, *SUITE]))
+    ap.add_argument("--quick", action="store_true", help="one seed of each, for a smoke test")
+    args = ap.parse_args()
+    path = Path(BEST_KNOWN_FILE)
+    table = json.loads(path.read_text()) if path.exists() else {}
+    for name in args.seams.split(","):
+        problem = case_problem(name)
+        found = []
+        t0 = time.perf_counter()
+        for method, settings, budget, seeds in SEARCHES:
+            for seed in seeds[:1] if args.quick else seeds:
+                run = optimize_placement(problem, method, seed, budget, settings)
+                if run.feasible:
+                    found.append((run.S_P, method, seed, settings, budget, run.result.x))
+        S_P, method, seed, settings, budget, x = max(found, key=lambda t: t[0])
+        ref = reference_evaluate(problem, x)
+        assert ref.feasible and abs(ref.S_P - S_P) <= 1e-9 * S_P, (name, ref.S_P, S_P)
+        old = table.get(name, {}).get("S_P", -np.inf)
+        spread = sorted(round(f[0], 2) for f in found)
+        print(
+            f"{name:14s} {S_P:10.3f}  by {method} seed {seed}  (runs: {spread}, earlier "
+            f"{old:.3f}) {time.perf_counter() - t0:.0f} s",
+            flush=True,
+        )
+        if S_P > old:
+            sets = " ".join(f"--set {k}={v}" for k, v in settings.items())
+            table[name] = {
+                "S_P": S_P,
+                "placement": [float(v) for v in x],
+                "method": method,
+                "seed": seed,
+                "settings": settings,
+                "budget": budget,
+                "reference_S_P": ref.S_P,
+                "command": (
+                    f"weldplace optimize --seam {name} --method {method} --seed {seed} "
+                    f"--budget {budget} {sets}".strip()
+                    if name in BUILTIN_SEAMS
+                    else f"python benchmarks/best_known.py --seams {name}"
+                ),
+                "case": ProblemSpec(seam=name).to_dict() if name in BUILTIN_SEAMS else None,
+            }
+            path.write_text(json.dumps(table, indent=1) + "\n")
+
+
+if __name__ == "__main__":
+    main()
