@@ -39,8 +39,8 @@ class BatchCMA:
     tolx : float
         An instance stops when ``sigma · max sqrt(diag C)`` falls below this.
     tolfun : float
-        ... or when its best value over the last ``10 + 30 d / λ`` iterations changed by
-        less than this (absolute, in the objective's units).
+        ... or when its best value over the last ``10 + 30 d / λ`` iterations improved by
+        less than this, relative to ``max(1, |best|)``.
     """
 
     def __init__(
@@ -49,7 +49,7 @@ class BatchCMA:
         sigma: float,
         popsize: int = 8,
         tolx: float = 1e-6,
-        tolfun: float = 1e-9,
+        tolfun: float = 1e-7,
     ):
         self.mean = np.array(mean, dtype=float)
         K, d = self.mean.shape
@@ -135,5 +135,6 @@ class BatchCMA:
         spread = self.sigma[idx] * np.max(self.D[idx], axis=1)
         stop = spread < self.tolx
         if len(self._recent) == self._window:
-            stop |= (self._recent[0][idx] - self.best_f[idx]) < self.tolfun
+            scale = np.maximum(1.0, np.abs(self.best_f[idx]))
+            stop |= (self._recent[0][idx] - self.best_f[idx]) < self.tolfun * scale
         self.active[idx[stop]] = False
