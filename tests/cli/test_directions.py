@@ -5,6 +5,7 @@ import sys
 import pytest
 from click.testing import CliRunner
 
+from tests.helpers import assert_clean_error
 from weldplace.cli.main import cli
 from weldplace.stability.directions import PAPER_S
 
@@ -59,7 +60,7 @@ def test_force_options_change_the_result():
 def test_bad_input_fails_cleanly(tmp_path, args, message):
     res = CliRunner().invoke(cli, ["directions", "--json", *args])
     assert res.exit_code != 0
-    assert res.stdout == ""
+    assert_clean_error(res, 2)
     assert message in res.stderr
     assert list(tmp_path.iterdir()) == []
 
@@ -68,7 +69,7 @@ def test_bad_robot_file_names_field(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text('name = "x"\n')
     res = CliRunner().invoke(cli, ["directions", "--robot", str(bad)])
-    assert res.exit_code == 1
+    assert res.exit_code == 2
     assert str(bad) in res.stderr and "joint" in res.stderr
 
 

@@ -4,6 +4,7 @@ import json
 import pytest
 from click.testing import CliRunner
 
+from tests.helpers import assert_clean_error
 from weldplace.cli.main import cli
 
 GOOD = ["--placement", "1.8", "0", "0.3", "0", "0", "0"]
@@ -72,7 +73,7 @@ def test_human_output():
         (["--placement", "1", "0", "0", "0", "0", "x"], "not a valid float"),
         ([*GOOD, "--seam", "missing.csv"], "missing.csv"),
         ([*GOOD, "--spacing", "-1"], "--spacing"),
-        ([*GOOD, "--keepout-radius", "-1"], "keep-out radius"),
+        ([*GOOD, "--keepout-radius", "-1"], "--keepout-radius"),
         ([*GOOD, "--config", "left"], "left"),
     ],
 )
@@ -80,7 +81,7 @@ def test_bad_input(tmp_path, args, message):
     out = tmp_path / "points.csv"
     res = run(*args, "--points", str(out), "--json")
     assert res.exit_code != 0
-    assert res.stdout == ""
+    assert_clean_error(res, 2)
     assert message in res.stderr
     assert not out.exists()
 
@@ -89,5 +90,5 @@ def test_bad_seam_row_is_named(tmp_path):
     seam = tmp_path / "s.csv"
     seam.write_text("# unit: mm\nx,y,z,nx,ny,nz\n0,0,0,0,0,1\n1,0,0,1,0,0\n")
     res = run(*GOOD, "--seam", str(seam))
-    assert res.exit_code == 1
+    assert res.exit_code == 2
     assert "line 4" in res.stderr and "parallel" in res.stderr

@@ -3,6 +3,7 @@ import json
 import pytest
 from click.testing import CliRunner
 
+from tests.helpers import assert_clean_error
 from weldplace.cli.main import cli
 
 QUICK = ["--spacing", "40", "--budget", "1500"]
@@ -61,7 +62,7 @@ def test_optimize_out_dir_records_everything(tmp_path):
 def test_bad_input(tmp_path, args, message):
     res = run("optimize", *args, "--out", str(tmp_path / "o"), "--json")
     assert res.exit_code != 0
-    assert res.stdout == ""
+    assert_clean_error(res, 2)
     assert message in res.stderr
     assert not (tmp_path / "o").exists()
 

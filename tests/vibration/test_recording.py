@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
+from tests.helpers import assert_clean_error
 from weldplace.cli.main import cli
 from weldplace.errors import VibrationError
 from weldplace.vibration.recording import G, read_csv, read_recording, read_tdms
@@ -142,5 +143,5 @@ def test_cli_file_with_windows(tmp_path):
 )
 def test_cli_bad_input(args, message):
     res = CliRunner().invoke(cli, ["vibration", *args, "--json"])
-    assert res.exit_code != 0 and res.stdout == ""
+    assert_clean_error(res, 2)
     assert message in res.stderr

@@ -3,14 +3,15 @@
 from __future__ import annotations
 
 import contextlib
-import json
 import math
+import os
 import sys
 import threading
 from pathlib import Path
 
 import click
 
+from weldplace.files import dump_json
 from weldplace.robot.ik import CONFIGURATIONS, DEFAULT_CONFIGURATION
 from weldplace.robot.model import DEFAULT_ROBOT, Robot, load_robot
 from weldplace.stability.indices import PAPER_FORCE, WeldForce
@@ -23,12 +24,32 @@ robot_option = click.option(
     metavar="NAME|FILE",
     help="Built-in robot name or a robot TOML file.",
 )
+
+
+class Finite(click.FloatRange):
+    """A float option that must be a finite number (and inside the range, if given)."""
+
+    name = "float"
+
+    def convert(self, value, param, ctx):
+        rv = click.types.FloatParamType.convert(self, value, param, ctx)
+        if not math.isfinite(rv):
+            self.fail(f"must be a finite number, got {value!r}", param, ctx)
+        return super().convert(rv, param, ctx)
+
+
+FINITE = Finite()
+POSITIVE = Finite(min=0.0, min_open=True)
+NON_NEGATIVE = Finite(min=0.0)
+#: seeds numpy accepts: non-negative, 32 bits (SeedSequence entropy)
+SEED = click.IntRange(0, 2**32 - 1)
+
 json_option = click.option(
     "--json", "as_json", is_flag=True, help="Print one JSON object on stdout and nothing else."
 )
 tilt_option = click.option(
     "--tilt",
-    type=float,
+    type=Finite(-45.0, 45.0),
     default=0.0,
     show_default=True,
     metavar="DEG",
@@ -50,6 +71,7 @@ def out_option(help: str, default: Path | None = None):
         "--out",
         "out_dir",
         type=click.Path(file_okay=False, path_type=Path),
+        callback=lambda _ctx, _param, value: check_writable(value, "--out", True) or value,
         default=default,
         show_default=default is not None,
         metavar="DIR",
@@ -69,7 +91,7 @@ def force_options(f):
         f = click.option(
             name,
             attr,
-            type=float,
+            type=FINITE,
             default=getattr(PAPER_FORCE, attr),
             show_default=True,
             metavar="N",
@@ -93,7 +115,33 @@ def get_robot(spec: str) -> Robot:
 
 
 def emit_json(obj: dict) -> None:
-    sys.stdout.write(json.dumps(obj, indent=2, allow_nan=False) + "\n")
+    """Print ``obj`` as strict JSON: a non-finite number becomes null with a note beside it."""
+    sys.stdout.write(dump_json(obj) + "\n")
+
+
+def check_writable(path: Path | None, option: str, folder: bool) -> None:
+    """Refuse, before any work, an output path that cannot be created or written.
+
+    The nearest existing ancestor must be a writable folder; ``path`` itself, when it
+    exists, must be a folder (``folder``) or a file.
+    """
+    if path is None:
+        return
+    if path.exists():
+        if folder != path.is_dir():
+            what = "a file" if folder else "a folder"
+            raise click.BadParameter(f"{path} is {what}", param_hint=option)
+        target = path if folder else path.parent
+    else:
+        target = path.parent
+        while not target.exists() and target != target.parent:
+            target = target.parent
+        if not target.is_dir():
+            raise click.BadParameter(
+                f"cannot create {path}: {target} is a file, not a folder", param_hint=option
+            )
+    if not os.access(target, os.W_OK | os.X_OK):
+        raise click.BadParameter(f"{target} is not writable", param_hint=option)
 
 
 @contextlib.contextmanager

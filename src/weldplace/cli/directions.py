@@ -8,6 +8,7 @@ import click
 import numpy as np
 
 from weldplace.cli.common import (
+    FINITE,
     config_option,
     emit_json,
     force_options,
@@ -32,7 +33,7 @@ from weldplace.stability.indices import PAPER_FORCE
 @click.command(short_help="S for feeds ±x, ±y at one TCP (the paper's Section 3.3).")
 @click.option(
     "--tcp",
-    type=float,
+    type=FINITE,
     nargs=3,
     default=PAPER_TCP,
     show_default=True,

@@ -9,7 +9,13 @@ import click
 import numpy as np
 
 from weldplace.cell.placement import UNITS, VARIABLES
-from weldplace.cli.common import compile_notice, emit_json, json_option
+from weldplace.cli.common import (
+    FINITE,
+    check_writable,
+    compile_notice,
+    emit_json,
+    json_option,
+)
 from weldplace.cli.options import problem_options, spec_from_options
 from weldplace.objective.report import point_rows, write_csv_atomic
 from weldplace.robot.ik import CONFIGURATIONS
@@ -18,7 +24,7 @@ from weldplace.robot.ik import CONFIGURATIONS
 @click.command(short_help="S_P and feasibility of one placement.")
 @click.option(
     "--placement",
-    type=float,
+    type=FINITE,
     nargs=6,
     required=True,
     metavar="X Y Z A B C",
@@ -30,6 +36,7 @@ from weldplace.robot.ik import CONFIGURATIONS
     "--points",
     "points_file",
     type=click.Path(dir_okay=False, writable=True, path_type=Path),
+    callback=lambda _ctx, _param, value: check_writable(value, "--points", False) or value,
     default=None,
     metavar="FILE.csv",
     help="Write the per-point table (joint angles, L_e, L_a2, L_a3, S) to this CSV.",

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import importlib
+import os
+import sys
 
 import click
 
 from weldplace import __version__
-from weldplace.errors import WeldplaceError
+from weldplace.cli import boundary
 
 #: command name → "module:function"; imported only when the command runs (fast start-up)
 COMMANDS = {
@@ -22,8 +24,7 @@ COMMANDS = {
 
 
 class _Group(click.Group):
-    """Loads commands lazily and turns every deliberate weldplace error into a one-line
-    message and exit code 1."""
+    """Loads commands lazily; `main` is the error boundary (`cli.boundary`)."""
 
     def list_commands(self, ctx: click.Context) -> list[str]:
         return list(COMMANDS)
@@ -34,16 +35,25 @@ class _Group(click.Group):
         module, attr = COMMANDS[name].split(":")
         return getattr(importlib.import_module(module), attr)
 
-    def invoke(self, ctx: click.Context):
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        if not standalone_mode:
+            return super().main(args, prog_name, complete_var, False, **extra)
+        args = list(sys.argv[1:] if args is None else args)
+        debug = "--debug" in args or os.environ.get("WELDPLACE_DEBUG", "") not in ("", "0")
+        args = [a for a in args if a != "--debug"]
         try:
-            return super().invoke(ctx)
-        except WeldplaceError as exc:
-            raise click.ClickException(str(exc)) from None
+            rv = super().main(args, prog_name, complete_var, False, **extra)
+        except (Exception, KeyboardInterrupt) as exc:  # the boundary: one line, no traceback
+            sys.exit(boundary.report(exc, "--json" in args, debug))
+        sys.exit(rv if isinstance(rv, int) else 0)
 
 
 @click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="weldplace")
-def cli() -> None:
+@click.option(
+    "--debug", is_flag=True, help="On an unexpected error, print the traceback (anywhere)."
+)
+def cli(debug: bool = False) -> None:
     """Where to install a weldment so the FSW robot is stiff and stable along the weld.
 
     Defaults everywhere are the case of Zong et al. (2024): robot fsw-heavy, the paper's

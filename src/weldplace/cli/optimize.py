@@ -10,28 +10,22 @@ import numpy as np
 
 from weldplace import __version__
 from weldplace.cell.placement import UNITS, VARIABLES, placement_pose
-from weldplace.cli.common import compile_notice, emit_json, json_option, out_option
+from weldplace.cli.common import SEED, compile_notice, emit_json, json_option, out_option
 from weldplace.cli.options import problem_options, spec_from_options
 from weldplace.objective.report import point_rows, write_csv_atomic, write_text_atomic
 from weldplace.optimize import METHODS
+from weldplace.optimize.settings import coerce
 from weldplace.study.run import DEFAULT_METHOD, PAPER_BUDGET, optimize_placement
 
 
-def parse_settings(items: tuple[str, ...]) -> dict:
-    """``KEY=VALUE`` pairs → dict with int/float/str values."""
+def parse_settings(items: tuple[str, ...]) -> dict[str, str]:
+    """``KEY=VALUE`` pairs → dict of text values (typed by `optimize.settings.coerce`)."""
     out = {}
     for item in items:
         key, sep, value = item.partition("=")
-        if not sep or not key:
+        if not sep or not key.strip():
             raise click.BadParameter(f"expected KEY=VALUE, got {item!r}", param_hint="--set")
-        for cast in (int, float):
-            try:
-                out[key] = cast(value)
-                break
-            except ValueError:
-                continue
-        else:
-            out[key] = value
+        out[key.strip()] = value.strip()
     return out
 
 
@@ -62,7 +56,7 @@ budget_option = click.option(
 
 @click.command(short_help="Best placement of the weldment (default method de).")
 @method_option
-@click.option("--seed", type=int, default=0, show_default=True, help="Random seed of the run.")
+@click.option("--seed", type=SEED, default=0, show_default=True, help="Random seed of the run.")
 @budget_option
 @set_option
 @problem_options()
@@ -74,9 +68,9 @@ def optimize(method, seed, budget, settings, out_dir, as_json, **case):
     Infeasible placements (IK, joint limits, continuity, cell) rank below every feasible
     one (Deb's rules). Runs are reproducible: the same seed gives the same result.
     """
+    opts = coerce(method, parse_settings(settings), "--set")
     spec = spec_from_options(case)
     problem = spec.build()
-    opts = parse_settings(settings)
     show = sys.stderr.isatty() and not as_json
     with compile_notice():
         problem.evaluate(problem.bounds.lo)

@@ -8,7 +8,15 @@ import click
 
 from weldplace.cell.cell import Cell
 from weldplace.cell.placement import PAPER_BOUNDS, VARIABLES, Bounds
-from weldplace.cli.common import force_options, make_force, robot_option, tilt_option
+from weldplace.cli.common import (
+    FINITE,
+    NON_NEGATIVE,
+    POSITIVE,
+    force_options,
+    make_force,
+    robot_option,
+    tilt_option,
+)
 from weldplace.objective.problem import AUTO
 from weldplace.objective.spec import ProblemSpec
 from weldplace.robot.ik import CONFIGURATIONS, DEFAULT_CONFIGURATION
@@ -40,7 +48,7 @@ def problem_options(with_bounds: bool = True):
             f = click.option(
                 "--bound",
                 "bound",
-                type=(click.Choice(VARIABLES), float, float),
+                type=(click.Choice(VARIABLES), FINITE, FINITE),
                 multiple=True,
                 metavar="VAR LO HI",
                 help="Search VAR in [LO, HI] (m or °). Repeatable.",
@@ -48,14 +56,14 @@ def problem_options(with_bounds: bool = True):
             f = click.option(
                 "--fix",
                 "fix",
-                type=(click.Choice(VARIABLES), float),
+                type=(click.Choice(VARIABLES), FINITE),
                 multiple=True,
                 metavar="VAR VALUE",
                 help="Hold VAR (x y z A B C) at VALUE (m or °). Repeatable. The paper fixes y = 0.",
             )(f)
         f = click.option(
             "--keepout-height",
-            type=float,
+            type=NON_NEGATIVE,
             default=Cell.keepout_height,
             show_default=True,
             metavar="M",
@@ -63,7 +71,7 @@ def problem_options(with_bounds: bool = True):
         )(f)
         f = click.option(
             "--keepout-radius",
-            type=float,
+            type=NON_NEGATIVE,
             default=Cell.keepout_radius,
             show_default=True,
             metavar="M",
@@ -86,13 +94,13 @@ def problem_options(with_bounds: bool = True):
         f = tilt_option(f)
         f = click.option(
             "--seam-unit",
-            type=click.Choice(["mm", "m"]),
+            type=click.Choice(["mm", "m"], case_sensitive=False),
             default=None,
             help="Length unit of a seam CSV that does not declare '# unit:'.",
         )(f)
         f = click.option(
             "--spacing",
-            type=float,
+            type=POSITIVE,
             default=None,
             metavar="MM",
             help="Resample the seam to this point spacing [mm] (built-in seams: 5 mm).",

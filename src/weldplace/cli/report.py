@@ -9,7 +9,7 @@ import click
 import numpy as np
 
 from weldplace.cell.placement import VARIABLES
-from weldplace.cli.common import compile_notice, emit_json, json_option, out_option
+from weldplace.cli.common import FINITE, compile_notice, emit_json, json_option, out_option
 from weldplace.cli.options import problem_options, spec_from_options
 
 
@@ -44,7 +44,7 @@ def report(folder):
 @click.option(
     "--at",
     "base",
-    type=float,
+    type=FINITE,
     nargs=6,
     default=(1.54, 0.0, 0.56, 0.0, -35.7, -18.2),
     show_default=True,
@@ -54,7 +54,7 @@ def report(folder):
 @click.option(
     "--range",
     "ranges",
-    type=(click.Choice(VARIABLES), float, float),
+    type=(click.Choice(VARIABLES), FINITE, FINITE),
     multiple=True,
     metavar="VAR LO HI",
     help="Range of a slice variable (default: its bounds).",

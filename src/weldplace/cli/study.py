@@ -8,10 +8,11 @@ from pathlib import Path
 
 import click
 
-from weldplace.cli.common import emit_json, json_option, out_option
+from weldplace.cli.common import POSITIVE, SEED, emit_json, json_option, out_option
 from weldplace.cli.optimize import budget_option, parse_settings
 from weldplace.cli.options import problem_options, spec_from_options
 from weldplace.optimize import METHODS
+from weldplace.optimize.settings import coerce
 from weldplace.study.stats import PAPER_FIGURES
 from weldplace.study.study import StudyPlan, default_jobs, run_study
 
@@ -45,7 +46,7 @@ def _methods(text: str) -> tuple[str, ...]:
 @budget_option
 @click.option(
     "--seed",
-    type=int,
+    type=SEED,
     default=0,
     show_default=True,
     help="Base seed; each run's seed derives from it, the method and the run number.",
@@ -65,7 +66,7 @@ def _methods(text: str) -> tuple[str, ...]:
 )
 @click.option(
     "--reference",
-    type=float,
+    type=POSITIVE,
     default=None,
     metavar="S_P",
     help="Best S_P known for the case (default: the best over all runs).",
@@ -99,6 +100,7 @@ def study(
                 f"expected METHOD.KEY=VALUE for a studied method, got {key}", param_hint="--set"
             )
         per_method.setdefault(m, {})[k] = value
+    per_method = {m: coerce(m, s, "--set") for m, s in per_method.items()}
     plan = StudyPlan(spec_from_options(case), names, runs, budget, seed, per_method)
     t0 = time.perf_counter()
     show = sys.stderr.isatty() and not as_json

@@ -8,7 +8,14 @@ from pathlib import Path
 import click
 import numpy as np
 
-from weldplace.cli.common import emit_json, json_option, out_option
+from weldplace.cli.common import (
+    FINITE,
+    NON_NEGATIVE,
+    POSITIVE,
+    emit_json,
+    json_option,
+    out_option,
+)
 from weldplace.errors import VibrationError
 from weldplace.objective.report import write_text_atomic
 from weldplace.vibration.analysis import (
@@ -27,21 +34,21 @@ from weldplace.vibration.recording import UNITS, read_recording
 @click.option("--demo", is_flag=True, help="Analyse a synthetic recording like the paper's.")
 @click.option(
     "--fs",
-    type=click.FloatRange(min=0, min_open=True),
+    type=POSITIVE,
     default=None,
     metavar="HZ",
     help="Sampling rate [Hz] when the file has no time column (the paper: 25000).",
 )
 @click.option(
     "--rpm",
-    type=click.FloatRange(min=0, min_open=True),
+    type=POSITIVE,
     default=None,
     help="Spindle speed [rpm]; the fundamental rpm/60 is refined to the nearby peak.",
 )
 @click.option(
     "--window",
     "windows",
-    type=(str, float, float),
+    type=(str, FINITE, FINITE),
     multiple=True,
     metavar="NAME START END",
     help="Analysis window [s], e.g. --window idle 2 7 --window weld 40 45. The first "
@@ -63,7 +70,7 @@ from weldplace.vibration.recording import UNITS, read_recording
 )
 @click.option(
     "--unit",
-    type=click.Choice(list(UNITS)),
+    type=click.Choice(list(UNITS), case_sensitive=False),
     default="g",
     show_default=True,
     help="Unit of the acceleration columns.",
@@ -71,7 +78,7 @@ from weldplace.vibration.recording import UNITS, read_recording
 @click.option(
     "--lowpass",
     "lowpass_hz",
-    type=float,
+    type=POSITIVE,
     default=DEFAULT_LOWPASS_HZ,
     show_default=True,
     metavar="HZ",
@@ -79,7 +86,7 @@ from weldplace.vibration.recording import UNITS, read_recording
 )
 @click.option(
     "--spindle-band",
-    type=(float, float),
+    type=(NON_NEGATIVE, POSITIVE),
     default=DEFAULT_SPINDLE_BAND,
     show_default=True,
     metavar="LO HI",

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from weldplace.files import file_mode
 from weldplace.objective.problem import Evaluation, Problem
 
 POINT_COLUMNS = (
@@ -72,6 +73,7 @@ def write_atomic(path: str | Path, write) -> None:
     try:
         with os.fdopen(fd, "w", newline="", encoding="utf-8") as fh:
             write(fh)
+        os.chmod(tmp, file_mode())  # mkstemp makes 0600; colleagues share results folders
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from weldplace.errors import RobotFileError
+from weldplace.files import read_text
 from weldplace.geometry import homogeneous, rot_abc
 
 BUILTIN_ROBOTS = ("fsw-heavy",)
@@ -25,6 +26,12 @@ _TOP_KEYS = {"name", "description", "length_unit", "joint", "tool"}
 _JOINT_KEYS = {"alpha", "a", "d", "offset", "stiffness", "limits"}
 _JOINT_REQUIRED = {"alpha", "a", "d", "stiffness", "limits"}
 _TOOL_KEYS = {"translation", "rotation"}
+#: Joint stiffness a file may declare [N·m/rad]: beyond it L_e under- or overflows.
+STIFFNESS_RANGE = (1e2, 1e12)
+#: Longest link or tool offset a file may declare [m].
+MAX_LENGTH_M = 100.0
+#: Joint limits beyond two turns either way mean a unit mistake [°].
+MAX_LIMIT_DEG = 720.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -115,9 +122,10 @@ def load_robot(spec: str | Path = DEFAULT_ROBOT) -> Robot:
     path = Path(spec)
     if not path.is_file():
         raise RobotFileError(
-            f"{path}: no such robot file (built-in robots: {', '.join(BUILTIN_ROBOTS)})"
+            f"{path}: no such robot file (built-in robots: {', '.join(BUILTIN_ROBOTS)})",
+            "give a built-in name or the path of a robot TOML file",
         )
-    return parse_robot(path.read_text(encoding="utf-8"), source=str(path))
+    return parse_robot(read_text(path, RobotFileError, "robot file"), source=str(path))
 
 
 def parse_robot(text: str, source: str = "<string>") -> Robot:
@@ -138,6 +146,7 @@ def parse_robot(text: str, source: str = "<string>") -> Robot:
     if not isinstance(name, str) or not name:
         raise fail("name", "missing or not a string")
     unit = doc.get("length_unit", "mm")
+    unit = unit.strip().lower() if isinstance(unit, str) else unit
     if unit not in _LENGTH_UNITS:
         raise fail("length_unit", f"{unit!r} is not one of {sorted(_LENGTH_UNITS)}")
     scale = _LENGTH_UNITS[unit]
@@ -161,8 +170,18 @@ def parse_robot(text: str, source: str = "<string>") -> Robot:
             raise fail(f"{where}.{sorted(missing)[0]}", "missing")
         for key in cols:
             cols[key].append(_number(joint.get(key, 0.0), fail, f"{where}.{key}"))
-        if cols["stiffness"][-1] <= 0.0:
-            raise fail(f"{where}.stiffness", f"must be > 0 N·m/rad, got {cols['stiffness'][-1]}")
+        k = cols["stiffness"][-1]
+        if k <= 0.0:
+            raise fail(f"{where}.stiffness", f"must be > 0 N·m/rad, got {k}")
+        if not STIFFNESS_RANGE[0] <= k <= STIFFNESS_RANGE[1]:
+            raise fail(
+                f"{where}.stiffness",
+                f"must be in [{STIFFNESS_RANGE[0]:g}, {STIFFNESS_RANGE[1]:g}] N·m/rad, got {k:g} "
+                "(industrial joints: about 1e4 to 1e9)",
+            )
+        for key in ("a", "d"):
+            if abs(cols[key][-1] * scale) > MAX_LENGTH_M:
+                raise fail(f"{where}.{key}", f"longer than {MAX_LENGTH_M:g} m: check length_unit")
         lim = joint["limits"]
         if not isinstance(lim, list) or len(lim) != 2:
             raise fail(f"{where}.limits", "must be [lower, upper] in degrees")
@@ -170,6 +189,8 @@ def parse_robot(text: str, source: str = "<string>") -> Robot:
         hi = _number(lim[1], fail, f"{where}.limits[1]")
         if not lo < hi:
             raise fail(f"{where}.limits", f"lower limit {lo}° must be below upper limit {hi}°")
+        if max(abs(lo), abs(hi)) > MAX_LIMIT_DEG:
+            raise fail(f"{where}.limits", f"must lie within ±{MAX_LIMIT_DEG:g}°, got [{lo}, {hi}]")
         qlim.append((lo, hi))
 
     tool = doc.get("tool", {})
@@ -179,6 +200,8 @@ def parse_robot(text: str, source: str = "<string>") -> Robot:
     if unknown:
         raise fail(f"tool.{sorted(unknown)[0]}", f"unknown key (allowed: {sorted(_TOOL_KEYS)})")
     trans = _vector3(tool.get("translation", [0.0, 0.0, 0.0]), fail, "tool.translation")
+    if max(abs(v) for v in trans) * scale > MAX_LENGTH_M:
+        raise fail("tool.translation", f"longer than {MAX_LENGTH_M:g} m: check length_unit")
     rot = _vector3(tool.get("rotation", [0.0, 0.0, 0.0]), fail, "tool.rotation")
 
     deg = math.pi / 180.0

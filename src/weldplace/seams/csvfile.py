@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from weldplace.errors import SeamError
+from weldplace.files import read_text
 from weldplace.seams.builtin import BUILTIN_SEAMS, DEFAULT_SPACING
 from weldplace.seams.seam import Seam, make_seam
 
@@ -40,8 +41,7 @@ def load_seam_csv(
     if not path.is_file():
         raise SeamError(f"{path}: no such seam file")
     declared, fixture_text, rows = None, None, []
-    with path.open(newline="", encoding="utf-8") as fh:
-        lines = [(n, line) for n, line in enumerate(fh, start=1)]
+    lines = enumerate(read_text(path, SeamError, "seam file").splitlines(), start=1)
     data = []
     for n, line in lines:
         text = line.strip()
@@ -50,12 +50,12 @@ def load_seam_csv(
         if text.startswith("#"):
             key, _, value = text[1:].partition(":")
             if key.strip().lower() == "unit":
-                declared = value.strip()
+                declared = value.strip().lower()
             elif key.strip().lower() == "fixture":
                 fixture_text = (n, value.split())
             continue
         data.append((n, text))
-    unit = unit or declared
+    unit = (unit or declared or "").lower() or None
     if unit not in _UNITS:
         raise SeamError(
             f"{path}: length unit {'not declared' if unit is None else repr(unit)}: "
@@ -73,12 +73,19 @@ def load_seam_csv(
     labels = []
     for n, text in data[1:]:
         fields = next(csv.reader([text]))
+        if len(fields) != len(header):
+            raise SeamError(
+                f"{path}: line {n}: {len(fields)} fields, the header has {len(header)}: {text!r}",
+                "a decimal comma? write 0.5, not 0,5; every row needs one value per column",
+            )
         try:
             values = [float(fields[i]) for i in index]
         except (ValueError, IndexError):
             raise SeamError(
                 f"{path}: line {n}: expected numbers in {', '.join(cols)}: {text!r}"
             ) from None
+        if np.any(np.abs(values[:3]) * scale > 1e3):  # NaN is make_seam's to name
+            raise SeamError(f"{path}: line {n}: a position beyond 1 km: {text!r}", "check the unit")
         rows.append(values)
         labels.append(f"{path}: line {n}")
     if len(rows) < 2:
@@ -89,9 +96,11 @@ def load_seam_csv(
         n, values = fixture_text
         try:
             fixture = np.array([float(v) for v in values]).reshape(2, 3) * scale
+            if not np.all(np.isfinite(fixture)):
+                raise ValueError
         except ValueError:
             raise SeamError(
-                f"{path}: line {n}: fixture needs 6 numbers: xmin ymin zmin xmax ymax zmax"
+                f"{path}: line {n}: fixture needs 6 finite numbers: xmin ymin zmin xmax ymax zmax"
             ) from None
         if np.any(fixture[0] >= fixture[1]):
             raise SeamError(

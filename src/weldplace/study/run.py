@@ -12,6 +12,7 @@ from weldplace.errors import InputError
 from weldplace.objective.problem import Evaluation, Problem
 from weldplace.optimize import METHODS
 from weldplace.optimize.base import OptimizeResult
+from weldplace.optimize.settings import coerce
 from weldplace.robot.ik import CONFIGURATIONS
 
 DEFAULT_METHOD = "de"
@@ -22,8 +23,9 @@ def make_optimizer(method: str, settings: dict | None = None):
     """An optimizer by name with explicit settings; unknown names or keys are errors."""
     if method not in METHODS:
         raise InputError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}")
+    settings = coerce(method, settings)
     try:
-        return METHODS[method](**(settings or {}))
+        return METHODS[method](**settings)
     except TypeError as exc:
         raise InputError(f"method {method}: {exc}") from None
 

@@ -198,6 +198,26 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int, bool]]:
     return out
 
 
+def check_settings(fs: float, rpm=None, lowpass_hz=None, spindle_band=None) -> None:
+    """Refuse settings that cannot be analysed at the sampling rate ``fs`` [Hz]."""
+    nyq = fs / 2
+    if rpm is not None and not 0 < rpm / 60.0 < nyq:
+        raise VibrationError(
+            f"--rpm {rpm:g}: the spindle frequency {rpm / 60:g} Hz must lie in (0, fs/2 = "
+            f"{nyq:g} Hz)"
+        )
+    if lowpass_hz is not None and not 0 < lowpass_hz < nyq:
+        raise VibrationError(
+            f"--lowpass {lowpass_hz:g} Hz must lie between 0 and fs/2 = {nyq:g} Hz (Nyquist)"
+        )
+    if spindle_band is not None:
+        lo, hi = spindle_band
+        if not 0 <= lo < hi:
+            raise VibrationError(
+                f"--spindle-band {lo:g} {hi:g}: need 0 ≤ LO < HI [Hz]", "give the lower edge first"
+            )
+
+
 def analyse(
     rec: Recording,
     windows: dict[str, tuple[float, float]] | None = None,
@@ -205,6 +225,7 @@ def analyse(
     **kw,
 ) -> dict:
     """Every window, plus the % change of RMS of each window against the first."""
+    check_settings(rec.fs, rpm, kw.get("lowpass_hz"), kw.get("spindle_band"))
     if not windows:
         windows = suggest_windows(rec)
     results = {name: analyse_window(rec, name, s, e, rpm, **kw) for name, (s, e) in windows.items()}

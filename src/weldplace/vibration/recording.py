@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from weldplace.errors import VibrationError
+from weldplace.files import read_text
 
 G = 9.80665  # m/s² per g
 UNITS = {"g": 1.0, "m/s2": 1.0 / G}
@@ -86,17 +87,18 @@ def read_csv(
     columns (default: x, y, z or the first three after the time); ``time_column`` "auto"
     takes a column named t, time or time_s if present, None means use ``fs``."""
     path = Path(path)
+    unit = unit.lower()
     if unit not in UNITS:
         raise VibrationError(f"unit {unit!r}: use one of {', '.join(UNITS)}")
     if not path.is_file():
         raise VibrationError(f"{path}: no such file")
-    with path.open(newline="", encoding="utf-8") as fh:
-        reader = csv.reader(row for row in fh if not row.startswith("#"))
-        try:
-            header = [h.strip() for h in next(reader)]
-        except StopIteration:
-            raise VibrationError(f"{path}: empty file") from None
-        rows = list(reader)
+    text = read_text(path, VibrationError, "recording")
+    reader = csv.reader(row for row in text.splitlines() if not row.startswith("#"))
+    try:
+        header = [h.strip() for h in next(reader)]
+    except StopIteration:
+        raise VibrationError(f"{path}: empty file") from None
+    rows = list(reader)
     lower = [h.lower() for h in header]
 
     def col(spec: str) -> int:
@@ -156,7 +158,13 @@ def read_tdms(
     path = Path(path)
     if not path.is_file():
         raise VibrationError(f"{path}: no such file")
-    tdms = TdmsFile.read(path)
+    try:
+        tdms = TdmsFile.read(path)
+    except Exception as exc:  # npTDMS raises ValueError, KeyError, struct.error...
+        raise VibrationError(
+            f"{path}: not a readable TDMS file ({type(exc).__name__}: {exc})",
+            "give a LabVIEW .tdms recording, or a CSV",
+        ) from None
     groups = tdms.groups()
     if not groups:
         raise VibrationError(f"{path}: no groups")
