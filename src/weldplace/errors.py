@@ -55,3 +55,9 @@ class RunError(WeldplaceError, RuntimeError):
     """A run failed or was stopped on good input (a worker died, Ctrl-C)."""
 
     exit_code = 1
+
+
+class Interrupted(RunError):
+    """The user stopped a run (Ctrl-C); what was finished is kept."""
+
+    exit_code = 130

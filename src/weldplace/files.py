@@ -96,7 +96,10 @@ def dump_json(obj, indent: int | None = 2) -> str:
 
 def load_json(path: str | Path, error: type[WeldplaceError], what: str, hint: str = ""):
     """Parse a JSON file; ``error`` naming the file and line when it is damaged."""
-    text = read_text(path, error, what)
+    try:
+        text = read_text(path, error, what)
+    except WeldplaceError as exc:
+        raise error(str(exc), hint or exc.hint) from None
     try:
         return json.loads(text)
     except json.JSONDecodeError as exc:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import sys
 
 import click
@@ -12,6 +11,7 @@ from weldplace import __version__
 from weldplace.cell.placement import UNITS, VARIABLES, placement_pose
 from weldplace.cli.common import SEED, compile_notice, emit_json, json_option, out_option
 from weldplace.cli.options import problem_options, spec_from_options
+from weldplace.files import dump_json
 from weldplace.objective.report import point_rows, write_csv_atomic, write_text_atomic
 from weldplace.optimize import METHODS
 from weldplace.optimize.settings import coerce
@@ -104,10 +104,11 @@ def optimize(method, seed, budget, settings, out_dir, as_json, **case):
             **record,
             "budget": budget,
             "problem": spec.to_dict(),
+            "inputs": spec.inputs(),
             "version": __version__,
             "pose_matrix": placement_pose(np.array(record["placement"])).tolist(),
         }
-        write_text_atomic(out_dir / "result.json", json.dumps(full, indent=2) + "\n")
+        write_text_atomic(out_dir / "result.json", dump_json(full) + "\n")
         write_csv_atomic(out_dir / "points.csv", point_rows(problem, run.result.x, run.evaluation))
         doc["out"] = str(out_dir)
     if as_json:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import click
+import numpy as np
 
 from weldplace.cell.cell import Cell
 from weldplace.cell.placement import PAPER_BOUNDS, VARIABLES, Bounds
@@ -118,8 +119,9 @@ def problem_options(with_bounds: bool = True):
     return deco
 
 
-def spec_from_options(opts: dict) -> ProblemSpec:
-    """Pop the case options from a command's keyword arguments and check them."""
+def spec_from_options(opts: dict, with_free: bool = True) -> ProblemSpec:
+    """Pop the case options from a command's keyword arguments and check them; with
+    ``with_free``, at least one placement variable must be left to search."""
     o = {k: opts.pop(k) for k in _CASE_KEYS if k in opts}
     if o["spacing"] is not None and not (math.isfinite(o["spacing"]) and o["spacing"] > 0):
         raise click.BadParameter(f"must be > 0 mm, got {o['spacing']}", param_hint="--spacing")
@@ -133,6 +135,12 @@ def spec_from_options(opts: dict) -> ProblemSpec:
     for var, value in o.get("fix", ()):
         bounds = bounds.with_fixed(var, value)
     Bounds(bounds.lower, bounds.upper)  # validates
+    if with_free and bool(np.all(bounds.fixed)):
+        raise click.BadParameter(
+            "every placement variable is fixed: nothing to search "
+            "(use weldplace evaluate --placement for one placement)",
+            param_hint="--fix",
+        )
     return ProblemSpec(
         robot=o["robot_spec"],
         seam=o["seam_spec"],
@@ -148,4 +156,4 @@ def spec_from_options(opts: dict) -> ProblemSpec:
         configuration=o["configuration"],
         lower=bounds.lower,
         upper=bounds.upper,
-    )
+    ).absolute()

@@ -14,7 +14,7 @@ from weldplace.cli.options import problem_options, spec_from_options
 from weldplace.optimize import METHODS
 from weldplace.optimize.settings import coerce
 from weldplace.study.stats import PAPER_FIGURES
-from weldplace.study.study import StudyPlan, default_jobs, run_study
+from weldplace.study.study import StudyPlan, available_cores, default_jobs, run_study
 
 
 def _methods(text: str) -> tuple[str, ...]:
@@ -56,7 +56,7 @@ def _methods(text: str) -> tuple[str, ...]:
     type=click.IntRange(min=1),
     default=default_jobs(),
     show_default=True,
-    help="Parallel worker processes.",
+    help="Parallel worker processes (at most the cores available).",
 )
 @click.option(
     "--scheduler",
@@ -119,7 +119,15 @@ def study(
                 err=True,
             )
 
-    stats = run_study(plan, out_dir, jobs, scheduler, reference, on_run)
+    cores = available_cores()
+    if jobs > cores and not scheduler:
+        click.echo(f"note: --jobs {jobs} capped at the {cores} cores available", err=True)
+        jobs = cores
+
+    def notify(text):
+        click.echo(f"note: {text}", err=True)
+
+    stats = run_study(plan, out_dir, jobs, scheduler, reference, on_run, notify)
     wall = time.perf_counter() - t0
     if as_json:
         emit_json({"out": str(out_dir), "wall_s": wall, **stats})

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import click
@@ -17,6 +16,7 @@ from weldplace.cli.common import (
     out_option,
 )
 from weldplace.errors import VibrationError
+from weldplace.files import dump_json
 from weldplace.objective.report import write_text_atomic
 from weldplace.vibration.analysis import (
     DEFAULT_HARMONICS,
@@ -164,7 +164,7 @@ def vibration(
     }
     if out_dir is not None:
         out_dir.mkdir(parents=True, exist_ok=True)
-        write_text_atomic(out_dir / "analysis.json", json.dumps(doc, indent=2) + "\n")
+        write_text_atomic(out_dir / "analysis.json", dump_json(doc) + "\n")
         figures = _figures(rec, res, lowpass_hz, out_dir)
         doc["figures"] = figures
     if as_json:

@@ -7,14 +7,16 @@ or a Dask cluster and records it in every results file.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
 
 from weldplace.cell.cell import Cell
 from weldplace.cell.placement import PAPER_BOUNDS, Bounds
+from weldplace.files import sha256_file
 from weldplace.objective.problem import DEFAULT_MAX_STEP_DEG, Problem
 from weldplace.robot.ik import DEFAULT_CONFIGURATION
-from weldplace.robot.model import DEFAULT_ROBOT, load_robot
-from weldplace.seams.builtin import DEFAULT_SEAM
+from weldplace.robot.model import BUILTIN_ROBOTS, DEFAULT_ROBOT, load_robot
+from weldplace.seams.builtin import BUILTIN_SEAMS, DEFAULT_SEAM
 from weldplace.seams.csvfile import load_seam
 from weldplace.stability.indices import PAPER_FORCE, WeldForce
 
@@ -60,6 +62,30 @@ class ProblemSpec:
             bounds=Bounds(self.lower, self.upper),
             max_step_deg=self.max_step_deg,
         )
+
+    def absolute(self) -> ProblemSpec:
+        """This spec with robot and seam files named by absolute path, so that a results
+        folder works from any directory."""
+        paths = {}
+        for key, builtin in (("robot", BUILTIN_ROBOTS), ("seam", BUILTIN_SEAMS)):
+            name = getattr(self, key)
+            if name not in builtin and Path(name).is_file():
+                paths[key] = str(Path(name).resolve())
+        return replace(self, **paths)
+
+    def inputs(self) -> dict:
+        """The files this case reads, each as ``{"path", "sha256"}`` (built-ins:
+        ``{"builtin": name}``): what a study or run checks has not changed."""
+        out = {}
+        for key, builtin in (("robot", BUILTIN_ROBOTS), ("seam", BUILTIN_SEAMS)):
+            name = getattr(self, key)
+            if name in builtin:
+                out[key] = {"builtin": name}
+            elif Path(name).is_file():
+                out[key] = {"path": str(Path(name).resolve()), "sha256": sha256_file(name)}
+            else:
+                out[key] = {"path": str(Path(name).resolve()), "sha256": None}
+        return out
 
     def to_dict(self) -> dict:
         d = asdict(self)

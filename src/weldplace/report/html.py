@@ -6,14 +6,14 @@ from __future__ import annotations
 import base64
 import html
 import io
-import json
 from pathlib import Path
 
 import numpy as np
 
 from weldplace import __version__
 from weldplace.cell.placement import UNITS, VARIABLES, placement_pose
-from weldplace.errors import InputError
+from weldplace.errors import InputError, StudyError
+from weldplace.files import load_json
 from weldplace.objective.report import (
     ellipsoid_at,
     placed_geometry,
@@ -278,19 +278,37 @@ def _study_section(stats: dict, by_method: dict, free: np.ndarray, img) -> str:
     return "\n".join(parts)
 
 
+_RUN_KEYS = ("method", "seed", "placement", "S_P", "feasible", "history")
+_HINT = "rerun the optimize or study command that wrote the folder"
+
+
+def _load(path: Path, keys) -> dict:
+    doc = load_json(path, StudyError, path.name, _HINT)
+    missing = [k for k in keys if not isinstance(doc, dict) or k not in doc]
+    if missing:
+        raise StudyError(f"{path}: damaged {path.name}: no {', '.join(missing)}", _HINT)
+    return doc
+
+
+def _spec(path: Path, doc: dict) -> ProblemSpec:
+    try:
+        return ProblemSpec.from_dict(doc["problem"])
+    except (KeyError, TypeError, ValueError) as exc:
+        raise StudyError(f"{path}: damaged problem: {exc}", _HINT) from None
+
+
 def build_report(folder: str | Path) -> Path:
     """Write ``folder/report.html`` (and each figure as PNG and SVG in ``folder/figures``)
     for a run or study folder; return the report's path."""
     folder = Path(folder)
     img = _Figures(folder / "figures")
     if (folder / "stats.json").is_file() and (folder / "study.json").is_file():
-        stats = json.loads((folder / "stats.json").read_text())
+        stats = _load(folder / "stats.json", ("plan", "methods"))
         plan = stats["plan"]
-        spec = ProblemSpec.from_dict(plan["problem"])
+        spec = _spec(folder / "stats.json", plan)
         by_method = {
             m: [
-                json.loads((folder / "runs" / f"{m}-{k:03d}.json").read_text())
-                for k in range(plan["runs"])
+                _load(folder / "runs" / f"{m}-{k:03d}.json", _RUN_KEYS) for k in range(plan["runs"])
             ]
             for m in plan["methods"]
         }
@@ -311,8 +329,8 @@ def build_report(folder: str | Path) -> Path:
             ),
         ]
     elif (folder / "result.json").is_file():
-        record = json.loads((folder / "result.json").read_text())
-        spec = ProblemSpec.from_dict(record["problem"])
+        record = _load(folder / "result.json", ("problem", *_RUN_KEYS))
+        spec = _spec(folder / "result.json", record)
         problem = spec.build()
         title = f"Placement of {spec.seam} ({record['method']}, seed {record['seed']})"
         body = [_setup(spec, problem), _placement_section(problem, record, "Best placement", img)]

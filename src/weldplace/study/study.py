@@ -9,17 +9,24 @@ Layout of a study folder::
     anytime.csv         best S_P against evaluations, median and quartiles per method
 
 A study killed and restarted with the same arguments reuses the runs already on disk.
+Each run file is checked on resume (a damaged or missing one is re-run, and said so);
+``study.json`` holds the inputs — robot and seam files by absolute path and SHA-256 —
+and a resume with different inputs is refused with the difference named.
 """
 
 from __future__ import annotations
 
 import csv
+import hashlib
+import importlib.util
 import io
 import json
 import multiprocessing
 import os
+import signal
+import threading
+import time
 import zlib
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -27,7 +34,8 @@ import numpy as np
 
 from weldplace import __version__
 from weldplace.cell.placement import VARIABLES
-from weldplace.errors import InputError
+from weldplace.errors import InputError, Interrupted, StudyError
+from weldplace.files import dump_json, load_json
 from weldplace.objective.report import write_text_atomic
 from weldplace.objective.spec import ProblemSpec
 from weldplace.study.run import PAPER_BUDGET, make_optimizer, optimize_placement
@@ -50,14 +58,21 @@ class StudyPlan:
     settings: dict = field(default_factory=dict)  #: method → its settings
 
     def header(self) -> dict:
-        return {
+        """What was asked, JSON-ready, with the input files' hashes and one digest of all."""
+        head = {
             "problem": self.problem.to_dict(),
+            "inputs": self.problem.inputs(),
             "methods": list(self.methods),
             "runs": self.runs,
             "budget": self.budget,
             "seed": self.seed,
             "settings": {m: self.settings.get(m, {}) for m in self.methods},
         }
+        head = json.loads(dump_json(head))  # tuples → lists: compares equal once re-read
+        head["inputs_sha256"] = hashlib.sha256(
+            json.dumps(head, sort_keys=True).encode()
+        ).hexdigest()
+        return head
 
     def tasks(self) -> list[tuple[str, int, int]]:
         return [(m, k, run_seed(self.seed, m, k)) for m in self.methods for k in range(self.runs)]
@@ -74,10 +89,25 @@ def _run_task(problem: dict, method: str, seed: int, budget: int, settings: dict
     return optimize_placement(_PROBLEMS[key], method, seed, budget, settings).record()
 
 
-def _worker_init() -> None:
+def _worker_init(parent: int) -> None:
     import numba
 
     numba.set_num_threads(1)  # one run per core; the batch kernel would oversubscribe
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
+    threading.Thread(target=_exit_with_parent, args=(parent,), daemon=True).start()
+
+
+def _exit_with_parent(parent: int, every: float = 0.5) -> None:
+    """End this worker once its parent has gone (killed, say): no orphans left running."""
+    while True:
+        time.sleep(every)
+        if os.getppid() != parent:
+            os._exit(1)
+
+
+def _run_indexed(args: tuple) -> tuple:
+    t, task_args = args
+    return t, _run_task(*task_args)
 
 
 def run_path(out: Path, method: str, k: int) -> Path:
@@ -91,37 +121,48 @@ def run_study(
     scheduler: str | None = None,
     reference: float | None = None,
     on_run=None,
+    notify=None,
 ) -> dict:
     """Run what is missing of ``plan`` into ``out`` and return the statistics.
 
-    ``on_run(done, total, record)`` is called after each finished run.
+    ``on_run(done, total, record)`` is called after each finished run, ``notify(text)``
+    with what the resume found (damaged runs re-run). Ctrl-C stops the workers at once,
+    keeps every finished run and raises `Interrupted`.
     """
     for m in plan.methods:
         make_optimizer(m, plan.settings.get(m))  # bad names and settings fail before work
+    if scheduler and importlib.util.find_spec("distributed") is None:
+        raise InputError(
+            "--scheduler needs Dask distributed, which is not installed",
+            "pip install 'weldplace[cluster]', or run without --scheduler",
+        )
     out = Path(out)
-    (out / "runs").mkdir(parents=True, exist_ok=True)
     header = plan.header()
     head_path = out / "study.json"
     if head_path.exists():
-        old = json.loads(head_path.read_text())
-        old.pop("version", None)
-        if old != header:
-            raise InputError(
-                f"{out} holds a different study (other problem, methods, runs, budget, seed "
-                "or settings); choose another --out or remove it"
-            )
-    else:
-        write_text_atomic(head_path, json.dumps({**header, "version": __version__}, indent=2))
+        _check_same_study(head_path, header)
+    (out / "runs").mkdir(parents=True, exist_ok=True)
+    if not head_path.exists():
+        write_text_atomic(head_path, dump_json({**header, "version": __version__}))
 
     tasks = plan.tasks()
-    pending = [t for t in tasks if not run_path(out, t[0], t[1]).exists()]
+    damaged = []
+    pending = []
+    for t in tasks:
+        state = _run_state(out, plan, t)
+        if state != "ok":
+            pending.append(t)
+        if state == "damaged":
+            damaged.append(run_path(out, t[0], t[1]).name)
+    if damaged and notify is not None:
+        notify(f"re-running {len(damaged)} damaged run file(s): {', '.join(damaged[:5])}")
     done = len(tasks) - len(pending)
     problem = plan.problem.to_dict()
 
     def finish(method, k, record):
         nonlocal done
         record["run"] = k
-        write_text_atomic(run_path(out, method, k), json.dumps(record) + "\n")
+        write_text_atomic(run_path(out, method, k), dump_json(record, indent=None) + "\n")
         done += 1
         if on_run is not None:
             on_run(done, len(tasks), record)
@@ -129,35 +170,105 @@ def run_study(
     def args(t):
         return (problem, t[0], t[2], plan.budget, plan.settings.get(t[0], {}))
 
-    if pending and scheduler:
-        from dask.distributed import Client
-
-        with Client(scheduler) as client:
-            futures = {client.submit(_run_task, *args(t), pure=False): t for t in pending}
+    try:
+        if pending and scheduler:
+            from dask.distributed import Client
             from dask.distributed import as_completed as dask_completed
 
-            for fut in dask_completed(futures):
-                t = futures[fut]
-                finish(t[0], t[1], fut.result())
-    elif pending and jobs > 1:
-        ctx = multiprocessing.get_context("spawn")  # numba's OpenMP layer forbids fork
-        with ProcessPoolExecutor(
-            min(jobs, len(pending)), mp_context=ctx, initializer=_worker_init
-        ) as pool:
-            futures = {pool.submit(_run_task, *args(t)): t for t in pending}
-            for fut in as_completed(futures):
-                t = futures[fut]
-                finish(t[0], t[1], fut.result())
-    else:
-        for t in pending:
-            finish(t[0], t[1], _run_task(*args(t)))
+            with Client(scheduler) as client:
+                futures = {client.submit(_run_task, *args(t), pure=False): t for t in pending}
+                for fut in dask_completed(futures):
+                    t = futures[fut]
+                    finish(t[0], t[1], fut.result())
+        elif pending and jobs > 1:
+            ctx = multiprocessing.get_context("spawn")  # numba's OpenMP layer forbids fork
+            pool = ctx.Pool(min(jobs, len(pending)), _worker_init, (os.getpid(),))
+            try:
+                for t, record in pool.imap_unordered(_run_indexed, [(t, args(t)) for t in pending]):
+                    finish(t[0], t[1], record)
+                pool.close()
+            finally:
+                pool.terminate()  # on Ctrl-C or a failed run: stop the queue at once
+                pool.join()
+        else:
+            for t in pending:
+                finish(t[0], t[1], _run_task(*args(t)))
+    except KeyboardInterrupt:
+        raise Interrupted(
+            f"{out}: study interrupted; {done} of {len(tasks)} runs finished and kept",
+            "rerun the same command to resume it",
+        ) from None
 
     return write_results(plan, out, reference)
 
 
+def _check_same_study(head_path: Path, header: dict) -> None:
+    """Refuse to resume into a folder whose ``study.json`` is damaged or asks otherwise."""
+    old = load_json(
+        head_path,
+        StudyError,
+        "study.json",
+        "the folder cannot be resumed: choose another --out, or remove the folder",
+    )
+    if not isinstance(old, dict):
+        raise StudyError(f"{head_path}: damaged study.json (not an object)", "remove the folder")
+    old.pop("version", None)
+    if old == header:
+        return
+    diff = _differences(old, header)
+    raise InputError(
+        f"{head_path.parent} holds a different study: {'; '.join(diff[:4]) or 'other inputs'}",
+        "choose another --out, rerun with the study's own inputs, or remove the folder",
+    )
+
+
+def _differences(old, new, where: str = "") -> list[str]:
+    """Where two JSON values differ, as ``"problem.seam: 'a' → 'b'"`` strings."""
+    if isinstance(old, dict) and isinstance(new, dict):
+        if old.get("path") == new.get("path") and old.get("sha256") != new.get("sha256"):
+            return [f"{where} file {new.get('path')} changed since the study began"]
+        out = []
+        for k in sorted(set(old) | set(new), key=str):
+            if k == "inputs_sha256":
+                continue
+            out += _differences(old.get(k), new.get(k), f"{where}.{k}" if where else str(k))
+        return out
+    if old == new:
+        return []
+    return [f"{where}: {_short(old)} → {_short(new)}"]
+
+
+def _short(v) -> str:
+    text = json.dumps(v)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+#: keys a finished run file must hold
+_RUN_KEYS = {"method", "seed", "placement", "S_P", "feasible", "nfev", "history", "elapsed_s"}
+
+
+def _run_state(out: Path, plan: StudyPlan, task: tuple) -> str:
+    """ "ok", "missing" or "damaged" (unreadable, truncated, or of another run)."""
+    path = run_path(out, task[0], task[1])
+    if not path.exists():
+        return "missing"
+    try:
+        rec = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return "damaged"
+    if not isinstance(rec, dict) or not _RUN_KEYS <= set(rec):
+        return "damaged"
+    if rec["method"] != task[0] or rec["seed"] != task[2] or rec.get("run") != task[1]:
+        return "damaged"
+    if not isinstance(rec["placement"], list) or len(rec["placement"]) != 6:
+        return "damaged"
+    return "ok"
+
+
 def load_runs(plan: StudyPlan, out: Path) -> dict[str, list[dict]]:
+    hint = "rerun the study command to re-run it"
     return {
-        m: [json.loads(run_path(out, m, k).read_text()) for k in range(plan.runs)]
+        m: [load_json(run_path(out, m, k), StudyError, "run file", hint) for k in range(plan.runs)]
         for m in plan.methods
     }
 
@@ -169,7 +280,7 @@ def write_results(plan: StudyPlan, out: Path, reference: float | None = None) ->
     stats = study_stats(by_method, free, plan.budget, reference)
     stats["plan"] = plan.header()
     stats["version"] = __version__
-    write_text_atomic(out / "stats.json", json.dumps(stats, indent=2) + "\n")
+    write_text_atomic(out / "stats.json", dump_json(stats) + "\n")
 
     buf = io.StringIO()
     w = csv.writer(buf)
@@ -200,5 +311,13 @@ def write_results(plan: StudyPlan, out: Path, reference: float | None = None) ->
     return stats
 
 
+def available_cores() -> int:
+    """Cores this process may run on (its CPU affinity where the OS tells)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:
+        return max(1, os.cpu_count() or 1)
+
+
 def default_jobs() -> int:
-    return max(1, min(2, os.cpu_count() or 1))
+    return min(2, available_cores())

@@ -1,0 +1,161 @@
+"""Studies that survive damage: checked run files, hashed inputs, Ctrl-C, dead parents."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from weldplace.errors import InputError, StudyError
+from weldplace.objective.spec import ProblemSpec
+from weldplace.study.study import StudyPlan, run_path, run_study
+
+SPEC = ProblemSpec(spacing_mm=40.0)
+
+
+def plan(spec=SPEC, **kw):
+    args = {"problem": spec, "methods": ("random",), "runs": 3, "budget": 200, "seed": 1}
+    args.update(kw)
+    return StudyPlan(**args)
+
+
+def test_damaged_and_missing_runs_are_rerun_and_said(tmp_path):
+    p = plan()
+    run_study(p, tmp_path)
+    good = json.loads(run_path(tmp_path, "random", 0).read_text())
+    text = run_path(tmp_path, "random", 0).read_text()
+    run_path(tmp_path, "random", 0).write_text(text[: len(text) // 2])  # truncated
+    run_path(tmp_path, "random", 1).unlink()  # missing
+    notes, seen = [], []
+    run_study(p, tmp_path, on_run=lambda d, t, r: seen.append(d), notify=notes.append)
+    assert seen == [2, 3]  # two re-run, one kept
+    assert len(notes) == 1 and "random-000.json" in notes[0] and "damaged" in notes[0]
+    again = json.loads(run_path(tmp_path, "random", 0).read_text())
+    assert again["placement"] == good["placement"]  # the same run again
+
+
+def test_run_file_of_another_run_counts_as_damaged(tmp_path):
+    p = plan()
+    run_study(p, tmp_path)
+    rec = json.loads(run_path(tmp_path, "random", 2).read_text())
+    rec["seed"] += 1
+    run_path(tmp_path, "random", 2).write_text(json.dumps(rec))
+    notes = []
+    run_study(p, tmp_path, notify=notes.append)
+    assert "random-002.json" in notes[0]
+
+
+@pytest.mark.parametrize("text", ["", "{", "[1, 2]", "\x00\x01binary"])
+def test_damaged_study_json_is_refused(tmp_path, text):
+    run_study(plan(), tmp_path)
+    (tmp_path / "study.json").write_text(text)
+    with pytest.raises(StudyError, match=r"study\.json") as err:
+        run_study(plan(), tmp_path)
+    assert "--out" in err.value.hint or "remove" in err.value.hint
+
+
+def test_resume_with_an_edited_seam_file_is_refused_naming_it(tmp_path):
+    seam = tmp_path / "seam.csv"
+    seam.write_text(
+        "# unit: mm\nx,y,z,nx,ny,nz\n-300,0,100,0,0,1\n0,0,100,0,0,1\n300,0,100,0,0,1\n"
+    )
+    spec = ProblemSpec(seam=str(seam)).absolute()
+    assert Path(spec.seam).is_absolute()
+    run_study(plan(spec), tmp_path / "s")
+    head = json.loads((tmp_path / "s" / "study.json").read_text())
+    assert head["inputs"]["seam"]["path"] == str(seam) and head["inputs"]["seam"]["sha256"]
+    assert len(head["inputs_sha256"]) == 64
+    with seam.open("a") as fh:
+        fh.write("400,0,100,0,0,1\n")
+    with pytest.raises(InputError, match=r"seam file .*seam\.csv changed"):
+        run_study(plan(spec), tmp_path / "s")
+
+
+def test_resume_with_other_settings_names_the_difference(tmp_path):
+    run_study(plan(), tmp_path)
+    with pytest.raises(InputError, match=r"settings\.random\.batch: null → 20"):
+        run_study(plan(settings={"random": {"batch": 20}}), tmp_path)
+
+
+def test_results_follow_the_umask(tmp_path):
+    old = os.umask(0o022)
+    try:
+        run_study(plan(), tmp_path)
+    finally:
+        os.umask(old)
+    for f in (tmp_path / "study.json", tmp_path / "stats.json", run_path(tmp_path, "random", 0)):
+        assert f.stat().st_mode & 0o777 == 0o644, f
+
+
+def _study_process(out: Path) -> subprocess.Popen:
+    args = ["study", "--methods", "pso", "--runs", "8", "--budget", "60000", "--spacing", "2"]
+    return subprocess.Popen(
+        [sys.executable, "-m", "weldplace", *args, "--jobs", "2", "--out", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,  # its own process group, as a terminal's foreground job
+    )
+
+
+def _wait(cond, timeout=120.0):
+    t0 = time.monotonic()
+    while not cond():
+        assert time.monotonic() - t0 < timeout
+        time.sleep(0.05)
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
+def test_ctrl_c_stops_a_study_at_once_and_keeps_finished_runs(tmp_path):
+    out = tmp_path / "s"
+    proc = _study_process(out)
+    _wait(lambda: len(list((out / "runs").glob("*.json"))) >= 1 if out.exists() else False)
+    t0 = time.monotonic()
+    os.killpg(proc.pid, signal.SIGINT)  # what Ctrl-C in a terminal does
+    _, err = proc.communicate(timeout=30)
+    stop = time.monotonic() - t0
+    assert proc.returncode == 130, err
+    assert stop < 5.0, stop
+    lines = err.strip().splitlines()
+    assert lines[-1].startswith("error: ") and "interrupted" in lines[-1] and "resume" in lines[-1]
+    assert "Traceback" not in err
+    kept = sorted((out / "runs").glob("*.json"))
+    assert 1 <= len(kept) < 8
+    for f in kept:
+        json.loads(f.read_text())  # every kept run is whole
+    assert not list((out / "runs").glob(".*.tmp"))
+
+
+def _children(pid: int) -> list[int]:
+    kids = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                fields = (d / "stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid and fields[0] != "Z":
+                kids.append(int(d.name))
+    return kids
+
+
+def _running(pid: int) -> bool:
+    try:
+        return (Path("/proc") / str(pid) / "stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs Linux /proc")
+def test_workers_exit_when_the_parent_is_killed(tmp_path):
+    proc = _study_process(tmp_path / "s")
+    _wait(lambda: len(_children(proc.pid)) >= 2)
+    kids = _children(proc.pid)
+    time.sleep(0.5)
+    proc.kill()
+    proc.wait()
+    _wait(lambda: not any(_running(k) for k in kids), timeout=10.0)
