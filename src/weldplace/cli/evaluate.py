@@ -56,9 +56,8 @@ def evaluate(placement, points_file, as_json, **case):
     P = np.array(placement)
     with compile_notice():
         ev = problem.evaluate(P)
-    rows = point_rows(problem, P, ev)
     if points_file is not None:
-        write_csv_atomic(points_file, rows)
+        write_csv_atomic(points_file, point_rows(problem, P, ev))
     feasible = bool(ev.feasible[0])
     S = ev.S[0]
     weakest = int(np.nanargmin(S)) + 1 if np.isfinite(S).any() else None

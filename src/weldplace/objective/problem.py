@@ -28,6 +28,14 @@ CELL_WEIGHT = 100.0
 CELL_TOL = 1e-12
 #: Largest joint change between neighbouring seam points before it counts as a jump.
 DEFAULT_MAX_STEP_DEG = 30.0
+#: Bytes of per-point output per placement and seam point: q (6) and indices (5) as
+#: float64, the failure flag as bool.
+POINT_BYTES = 11 * 8 + 1
+#: One kernel call fills per-point arrays of at most this many bytes; a larger batch
+#: (population × seam points) is evaluated in chunks of placements.
+CHUNK_BYTES = 256 * 2**20
+#: The largest per-point table `Problem.evaluate` returns; `Problem.fitness` needs none.
+MAX_TABLE_BYTES = 2**30
 
 
 @dataclass(frozen=True)
@@ -35,7 +43,7 @@ class Evaluation:
     """A batch of ``m`` placements on a seam of ``n`` points.
 
     Summaries are ``(m,)``; per-point arrays ``(m, n, ...)`` belong to the configuration
-    kept for each placement.
+    kept for each placement (None where evaluated without ``keep_points``).
     """
 
     S_P: np.ndarray  #: Σ S_i (Eq. 21); meaningful where feasible
@@ -132,8 +140,12 @@ class Problem:
     def n_points(self) -> int:
         return self.seam.n
 
-    def evaluate(self, P: np.ndarray) -> Evaluation:
-        """Evaluate placements ``P : (m, 6)`` or ``(6,)`` [m, m, m, °, °, °]."""
+    def evaluate(self, P: np.ndarray, keep_points: bool = True) -> Evaluation:
+        """Evaluate placements ``P : (m, 6)`` or ``(6,)`` [m, m, m, °, °, °].
+
+        Without ``keep_points`` the per-point arrays of the result are None (the lean path
+        of `fitness`); either way memory stays bounded (`CHUNK_BYTES`, `MAX_TABLE_BYTES`).
+        """
         P = np.ascontiguousarray(np.atleast_2d(np.asarray(P, dtype=float)))
         if P.ndim != 2 or P.shape[1] != 6:
             raise InputError(f"placements must have shape (m, 6), got {P.shape}")
@@ -142,9 +154,10 @@ class Problem:
         m, n = len(P), self.seam.n
         S_P, exc, cellv, th5 = (np.empty(m) for _ in range(4))
         n_fail, chosen = np.empty(m, np.int64), np.empty(m, np.int64)
-        q, ind = np.empty((m, n, 6)), np.empty((m, n, 5))
-        fail = np.empty((m, n), np.bool_)
-        kernel.evaluate_batch(P, *self._args, S_P, n_fail, exc, cellv, th5, chosen, q, ind, fail)
+        k = self._rows(m, keep_points)
+        q, ind = np.empty((k, n, 6)), np.empty((k, n, 5))
+        fail = np.empty((k, n), np.bool_)
+        self._kernel(P, (S_P, n_fail, exc, cellv, th5, chosen), (q, ind, fail), keep_points)
         cell_bad = cellv > CELL_TOL
         feasible = (n_fail == 0) & ~cell_bad
         violation = np.where(
@@ -158,14 +171,43 @@ class Problem:
             violation=violation,
             configuration=chosen,
             min_theta5_deg=np.rad2deg(th5),
-            q=q,
-            L_e=ind[..., 0],
-            L_a2=ind[..., 1],
-            L_a3=ind[..., 2],
-            S=ind[..., 3],
-            point_ok=~fail,
+            **(
+                {"q": q, "L_e": ind[..., 0], "L_a2": ind[..., 1], "L_a3": ind[..., 2]}
+                | {"S": ind[..., 3], "point_ok": ~fail}
+                if keep_points
+                else dict.fromkeys(("q", "L_e", "L_a2", "L_a3", "S", "point_ok"))
+            ),
         )
 
     def fitness(self, P: np.ndarray) -> np.ndarray:
-        """Deb's scalar to minimise for placements ``P : (m, 6)``; see `Evaluation.fitness`."""
-        return self.evaluate(P).fitness
+        """Deb's scalar to minimise for placements ``P : (m, 6)``; see `Evaluation.fitness`.
+
+        Keeps no per-point arrays: memory is one chunk's, whatever the population."""
+        return self.evaluate(P, keep_points=False).fitness
+
+    def _rows(self, m: int, keep_points: bool) -> int:
+        """Placements the per-point arrays hold: all ``m``, or one chunk's worth (lean)."""
+        n = self.seam.n
+        chunk = max(1, CHUNK_BYTES // (n * POINT_BYTES))
+        if not keep_points:
+            return min(m, chunk)
+        need = m * n * POINT_BYTES
+        if need > MAX_TABLE_BYTES:
+            raise InputError(
+                f"{m} placements × {n} seam points need {need / 2**30:.1f} GiB of per-point "
+                f"results (limit {MAX_TABLE_BYTES / 2**30:g} GiB)",
+                "evaluate fewer placements at once, use Problem.fitness, or a coarser --spacing",
+            )
+        return m
+
+    def _kernel(self, P, summaries, per_point, keep_points: bool) -> None:
+        """The compiled kernel over ``P`` in chunks of placements whose per-point arrays
+        stay under `CHUNK_BYTES`; ``per_point`` holds all rows, or one chunk reused."""
+        m, n = len(P), self.seam.n
+        chunk = max(1, CHUNK_BYTES // (n * POINT_BYTES))
+        for a in range(0, m, chunk):
+            b = min(m, a + chunk)
+            rows = slice(a, b) if keep_points else slice(0, b - a)
+            kernel.evaluate_batch(
+                P[a:b], *self._args, *(s[a:b] for s in summaries), *(x[rows] for x in per_point)
+            )

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from weldplace.errors import SeamError
-from weldplace.seams.seam import Seam, make_seam
+from weldplace.seams.seam import Seam, check_size, make_seam
 
 DEFAULT_SEAM = "curved-panel"
 DEFAULT_SPACING = 0.005  # m
@@ -16,7 +16,9 @@ CURVED_PANEL_FIXTURE = np.array([[-0.45, -0.45, 0.0], [0.45, 0.45, 0.25]])
 def _count(length: float, spacing: float) -> int:
     if not spacing > 0.0:
         raise SeamError(f"spacing must be > 0 m, got {spacing}")
-    return max(round(length / spacing), 1) + 1
+    count = max(round(length / spacing), 1) + 1
+    check_size(count, f"built-in seam at {1e3 * spacing:g} mm spacing")
+    return count
 
 
 def curved_panel(

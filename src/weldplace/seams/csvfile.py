@@ -20,7 +20,7 @@ import numpy as np
 from weldplace.errors import SeamError
 from weldplace.files import read_text
 from weldplace.seams.builtin import BUILTIN_SEAMS, DEFAULT_SPACING
-from weldplace.seams.seam import Seam, make_seam
+from weldplace.seams.seam import Seam, check_size, make_seam
 
 _UNITS = {"mm": 1e-3, "m": 1.0}
 _REQUIRED = ("x", "y", "z", "nx", "ny", "nz")
@@ -64,6 +64,7 @@ def load_seam_csv(
     scale = _UNITS[unit]
     if not data:
         raise SeamError(f"{path}: no header and no rows")
+    check_size(len(data) - 1, str(path))
     header_line, header = data[0][0], [h.strip().lower() for h in next(csv.reader([data[0][1]]))]
     missing = [c for c in _REQUIRED if c not in header]
     if missing:

@@ -9,6 +9,21 @@ import numpy as np
 from weldplace.errors import SeamError
 from weldplace.geometry import homogeneous, tool_rotation
 
+#: Most seam points a problem takes. Memory is about `BYTES_PER_POINT` per point (seam
+#: arrays, tool poses, the kernel's seam rows and one placement's per-point results).
+MAX_POINTS = 3_000_000
+BYTES_PER_POINT = 600
+
+
+def check_size(n: int, what: str) -> None:
+    """Refuse, before allocating anything, a seam of more than `MAX_POINTS` points."""
+    if n > MAX_POINTS:
+        raise SeamError(
+            f"{what}: {n:,} points would need about {n * BYTES_PER_POINT / 2**30:.1f} GiB "
+            f"(at most {MAX_POINTS:,} points, {MAX_POINTS * BYTES_PER_POINT / 2**30:.1f} GiB)",
+            "use a coarser --spacing",
+        )
+
 
 @dataclass(frozen=True, eq=False)
 class Seam:
@@ -67,6 +82,7 @@ class Seam:
             raise SeamError(f"seam {self.name}: spacing must be > 0 m, got {spacing}")
         s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(self.points, axis=0), axis=1))])
         count = max(round(s[-1] / spacing), 1) + 1
+        check_size(count, f"seam {self.name} at {1e3 * spacing:g} mm spacing")
         t = np.linspace(0.0, s[-1], count)
 
         def interp(v: np.ndarray) -> np.ndarray:

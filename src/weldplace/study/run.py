@@ -92,7 +92,7 @@ def optimize_placement(
     opt = make_optimizer(method, settings)
     t0 = time.perf_counter()
     res = opt.minimize(
-        lambda X: problem.evaluate(X).fitness,
+        problem.fitness,
         problem.bounds.lo,
         problem.bounds.hi,
         budget,

@@ -1,0 +1,78 @@
+"""Memory bounded by design: chunked kernel calls, a lean fitness path, early refusals."""
+
+import resource
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from weldplace.errors import InputError, SeamError
+from weldplace.objective import problem as problem_module
+from weldplace.objective.spec import ProblemSpec
+
+SPEC = ProblemSpec(spacing_mm=20.0)
+
+
+def _placements(k, seed=0):
+    rng = np.random.default_rng(seed)
+    P = np.array([1.54, 0.0, 0.56, 0.0, -35.7, -18.2]) + rng.normal(
+        0, [0.1, 0, 0.1, 5, 5, 5], (k, 6)
+    )
+    return P
+
+
+def test_chunks_give_the_same_answer_as_one_call(monkeypatch):
+    prob = SPEC.build()
+    P = _placements(13)
+    whole = prob.evaluate(P)
+    # three placements' per-point arrays per kernel call: five chunks
+    monkeypatch.setattr(
+        problem_module, "CHUNK_BYTES", 3 * prob.n_points * problem_module.POINT_BYTES
+    )
+    chunked = prob.evaluate(P)
+    for name in ("S_P", "feasible", "ik_violations", "cell_violation", "configuration"):
+        np.testing.assert_array_equal(getattr(chunked, name), getattr(whole, name))
+    np.testing.assert_array_equal(chunked.S, whole.S)
+    np.testing.assert_array_equal(chunked.q, whole.q)
+    lean = prob.evaluate(P, keep_points=False)
+    assert lean.q is None and lean.S is None
+    np.testing.assert_array_equal(lean.fitness, whole.fitness)
+    np.testing.assert_array_equal(prob.fitness(P), whole.fitness)
+
+
+def test_a_table_too_large_is_refused_before_allocation(monkeypatch):
+    prob = SPEC.build()
+    monkeypatch.setattr(
+        problem_module, "MAX_TABLE_BYTES", 10 * prob.n_points * problem_module.POINT_BYTES
+    )
+    with pytest.raises(InputError, match=r"11 placements × \d+ seam points need .* GiB"):
+        prob.evaluate(_placements(11))
+    assert len(prob.fitness(_placements(11))) == 11  # the lean path needs no table
+
+
+def test_a_seam_too_large_is_refused_with_its_size():
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    with pytest.raises(SeamError, match=r"7,900,001 points would need about 4\.4 GiB"):
+        ProblemSpec(spacing_mm=0.0001).build()
+    assert resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before < 50_000  # kB
+
+
+_MILLION = """
+import numpy as np
+from weldplace.objective.spec import ProblemSpec
+from weldplace.study.run import optimize_placement
+prob = ProblemSpec(spacing_mm=0.00079).build()
+assert prob.n_points == 1_000_001
+ev = prob.evaluate(np.array([1.54, 0, 0.5645, -0.47, -35.67, -18.2]))
+assert ev.feasible[0] and ev.S_P[0] > 3e6
+run = optimize_placement(prob, "de", 0, 40)  # a population of 150: 13 GiB in one call
+assert run.result.nfev == 40
+"""
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="ru_maxrss in kB is Linux's")
+def test_a_million_point_seam_runs_within_2_gib():
+    subprocess.run([sys.executable, "-c", _MILLION], check=True, timeout=300)
+    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024  # Linux: kB
+    assert peak < 2 * 2**30, f"peak {peak / 2**30:.2f} GiB"
