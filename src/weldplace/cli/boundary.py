@@ -22,10 +22,12 @@ EXIT_FAILED = 1
 EXIT_INTERRUPTED = 130
 
 
-def describe(exc: BaseException) -> tuple[str, str, int]:
-    """``(type, one-line message, exit code)`` of an exception reaching the boundary."""
+def describe(exc: BaseException, command: str = "") -> tuple[str, str, int]:
+    """``(type, one-line message, exit code)`` of an exception reaching the boundary
+    while ``command`` ran (for the "see --help" hint of errors that give none)."""
     if isinstance(exc, WeldplaceError):
-        return type(exc).__name__, _line(str(exc), exc.hint), exc.exit_code
+        hint = exc.hint or f"see 'weldplace {command} --help'".replace("  ", " ")
+        return type(exc).__name__, _line(str(exc), hint), exc.exit_code
     if isinstance(exc, click.BadParameter):
         where = exc.param_hint
         if where is None and exc.param is not None:
@@ -71,10 +73,10 @@ def describe(exc: BaseException) -> tuple[str, str, int]:
     )
 
 
-def report(exc: BaseException, as_json: bool, debug: bool) -> int:
+def report(exc: BaseException, as_json: bool, debug: bool, command: str = "") -> int:
     """Print ``exc`` as one line (and, with ``--json``, as the JSON error object); return
     the exit code."""
-    kind, message, code = describe(exc)
+    kind, message, code = describe(exc, command)
     if debug and not isinstance(exc, click.ClickException | click.Abort):
         traceback.print_exception(exc, file=sys.stderr)
     if as_json:

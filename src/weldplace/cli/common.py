@@ -132,6 +132,10 @@ def check_writable(path: Path | None, option: str, folder: bool) -> None:
             what = "a file" if folder else "a folder"
             raise click.BadParameter(f"{path} is {what}", param_hint=option)
         target = path if folder else path.parent
+    elif not folder and not path.parent.is_dir():
+        raise click.BadParameter(
+            f"folder {path.parent} does not exist: create it first", param_hint=option
+        )
     else:
         target = path.parent
         while not target.exists() and target != target.parent:

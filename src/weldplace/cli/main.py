@@ -44,7 +44,8 @@ class _Group(click.Group):
         try:
             rv = super().main(args, prog_name, complete_var, False, **extra)
         except (Exception, KeyboardInterrupt) as exc:  # the boundary: one line, no traceback
-            sys.exit(boundary.report(exc, "--json" in args, debug))
+            command = next((a for a in args if a in COMMANDS), "")
+            sys.exit(boundary.report(exc, "--json" in args, debug, command))
         sys.exit(rv if isinstance(rv, int) else 0)
 
 

@@ -15,7 +15,8 @@ from weldplace.cli.options import problem_options, spec_from_options
 
 @click.command(short_help="Self-contained HTML report of a run or study folder.")
 @click.argument("folder", type=click.Path(exists=True, file_okay=False, path_type=Path))
-def report(folder):
+@json_option
+def report(folder, as_json):
     """Write FOLDER/report.html for a run (optimize --out) or a study (study --out).
 
     One self-contained file: setup, best placement (P_w and the 4×4 matrix), weakest seam
@@ -27,6 +28,9 @@ def report(folder):
     with compile_notice():  # load (or, the first time, compile) the objective
         ProblemSpec().build().evaluate(np.zeros(6))
     out = build_report(folder)
+    if as_json:
+        emit_json({"report": str(out), "figures": str(out.parent / "figures")})
+        return
     click.echo(f"report: {out}")
     click.echo(f"figures (PNG, SVG): {out.parent / 'figures'}/")
 

@@ -146,7 +146,8 @@ def analyse_window(
 
 
 def percent_change(new: np.ndarray, ref: np.ndarray) -> list[float]:
-    return [float(v) for v in 100.0 * (np.asarray(new) / np.asarray(ref) - 1.0)]
+    with np.errstate(divide="ignore", invalid="ignore"):  # a silent reference: NaN, said in JSON
+        return [float(v) for v in 100.0 * (np.asarray(new) / np.asarray(ref) - 1.0)]
 
 
 def suggest_windows(rec: Recording, length: float = DEFAULT_WINDOW_S) -> dict[str, tuple]:

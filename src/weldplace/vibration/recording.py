@@ -158,6 +158,12 @@ def read_tdms(
     path = Path(path)
     if not path.is_file():
         raise VibrationError(f"{path}: no such file")
+    with path.open("rb") as fh:
+        if fh.read(4) != b"TDSm":  # every TDMS segment starts with this lead-in tag
+            raise VibrationError(
+                f"{path}: not a TDMS file (no TDSm lead-in)",
+                "give a LabVIEW .tdms recording, or name a CSV recording .csv",
+            )
     try:
         tdms = TdmsFile.read(path)
     except Exception as exc:  # npTDMS raises ValueError, KeyError, struct.error...
