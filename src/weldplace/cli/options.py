@@ -5,10 +5,19 @@ from __future__ import annotations
 import math
 
 import click
+import numpy as np
 
 from weldplace.cell.cell import Cell
 from weldplace.cell.placement import PAPER_BOUNDS, VARIABLES, Bounds
-from weldplace.cli.common import force_options, make_force, robot_option, tilt_option
+from weldplace.cli.common import (
+    FINITE,
+    NON_NEGATIVE,
+    POSITIVE,
+    force_options,
+    make_force,
+    robot_option,
+    tilt_option,
+)
 from weldplace.objective.problem import AUTO
 from weldplace.objective.spec import ProblemSpec
 from weldplace.robot.ik import CONFIGURATIONS, DEFAULT_CONFIGURATION
@@ -40,7 +49,7 @@ def problem_options(with_bounds: bool = True):
             f = click.option(
                 "--bound",
                 "bound",
-                type=(click.Choice(VARIABLES), float, float),
+                type=(click.Choice(VARIABLES), FINITE, FINITE),
                 multiple=True,
                 metavar="VAR LO HI",
                 help="Search VAR in [LO, HI] (m or °). Repeatable.",
@@ -48,14 +57,14 @@ def problem_options(with_bounds: bool = True):
             f = click.option(
                 "--fix",
                 "fix",
-                type=(click.Choice(VARIABLES), float),
+                type=(click.Choice(VARIABLES), FINITE),
                 multiple=True,
                 metavar="VAR VALUE",
                 help="Hold VAR (x y z A B C) at VALUE (m or °). Repeatable. The paper fixes y = 0.",
             )(f)
         f = click.option(
             "--keepout-height",
-            type=float,
+            type=NON_NEGATIVE,
             default=Cell.keepout_height,
             show_default=True,
             metavar="M",
@@ -63,7 +72,7 @@ def problem_options(with_bounds: bool = True):
         )(f)
         f = click.option(
             "--keepout-radius",
-            type=float,
+            type=NON_NEGATIVE,
             default=Cell.keepout_radius,
             show_default=True,
             metavar="M",
@@ -86,13 +95,13 @@ def problem_options(with_bounds: bool = True):
         f = tilt_option(f)
         f = click.option(
             "--seam-unit",
-            type=click.Choice(["mm", "m"]),
+            type=click.Choice(["mm", "m"], case_sensitive=False),
             default=None,
             help="Length unit of a seam CSV that does not declare '# unit:'.",
         )(f)
         f = click.option(
             "--spacing",
-            type=float,
+            type=POSITIVE,
             default=None,
             metavar="MM",
             help="Resample the seam to this point spacing [mm] (built-in seams: 5 mm).",
@@ -110,8 +119,9 @@ def problem_options(with_bounds: bool = True):
     return deco
 
 
-def spec_from_options(opts: dict) -> ProblemSpec:
-    """Pop the case options from a command's keyword arguments and check them."""
+def spec_from_options(opts: dict, with_free: bool = True) -> ProblemSpec:
+    """Pop the case options from a command's keyword arguments and check them; with
+    ``with_free``, at least one placement variable must be left to search."""
     o = {k: opts.pop(k) for k in _CASE_KEYS if k in opts}
     if o["spacing"] is not None and not (math.isfinite(o["spacing"]) and o["spacing"] > 0):
         raise click.BadParameter(f"must be > 0 mm, got {o['spacing']}", param_hint="--spacing")
@@ -125,6 +135,12 @@ def spec_from_options(opts: dict) -> ProblemSpec:
     for var, value in o.get("fix", ()):
         bounds = bounds.with_fixed(var, value)
     Bounds(bounds.lower, bounds.upper)  # validates
+    if with_free and bool(np.all(bounds.fixed)):
+        raise click.BadParameter(
+            "every placement variable is fixed: nothing to search "
+            "(use weldplace evaluate --placement for one placement)",
+            param_hint="--fix",
+        )
     return ProblemSpec(
         robot=o["robot_spec"],
         seam=o["seam_spec"],
@@ -140,4 +156,4 @@ def spec_from_options(opts: dict) -> ProblemSpec:
         configuration=o["configuration"],
         lower=bounds.lower,
         upper=bounds.upper,
-    )
+    ).absolute()
