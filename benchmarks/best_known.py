@@ -78,6 +78,36 @@ def main() -> None:
                 "case": ProblemSpec(seam=name).to_dict() if name in BUILTIN_SEAMS else None,
             }
             path.write_text(json.dumps(table, indent=1) + "\n")
+    write_docs(table)
+
+
+def write_docs(table: dict) -> None:
+    """docs/best-known.md: the table of best values, placements and how they were found."""
+    lines = [
+        "# Best S_P known per seam",
+        "",
+        "Default case otherwise: robot `fsw-heavy`, the paper's force and bounds, configuration",
+        "front/up/noflip, cell constraints on; built-in seams at their default spacing (5 mm),",
+        "the suite's (`weldplace.seams.suite`, drawn in `figures/seam-suite.png`) at 10 mm.",
+        "Each value is the best of long runs of three methods (multistart with 16 restarts and",
+        "2,000,000 evaluations, DE with popsize 50 and 300,000, IPOP CMA-ES with 200,000;",
+        "3, 3 and 2 seeds), re-evaluated by the plain per-pose reference to 1e-9.",
+        "Produced by `python benchmarks/best_known.py`; stored in",
+        "`src/weldplace/objective/data/best_known.json`, which studies use as the value to",
+        "reach and `tests/objective/test_best_known.py` re-checks.",
+        "",
+        "| seam | points | best S_P | x [m] | z [m] | A [°] | B [°] | C [°] | found by |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for name, e in table.items():
+        x = e["placement"]
+        n = case_problem(name).n_points
+        lines.append(
+            f"| {name} | {n} | {e['S_P']:.3f} | {x[0]:.4f} | {x[2]:.4f} | {x[3]:.2f} | "
+            f"{x[4]:.2f} | {x[5]:.2f} | `{e['command']}` |"
+        )
+    out = Path(__file__).resolve().parents[1] / "docs" / "best-known.md"
+    out.write_text("\n".join(lines) + "\n")
 
 
 if __name__ == "__main__":

@@ -98,3 +98,13 @@ def test_study_command(tmp_path):
         str(tmp_path / "s"),
     )
     assert "pso" in human.output and "paper pso" in human.output
+
+
+def test_optimize_reports_agreement_of_restarts():
+    doc = json.loads(run("optimize", *QUICK, "--json").stdout)
+    ag = doc["agreement"]
+    assert ag["restarts"] == 4 and 1 <= ag["agreeing"] <= 4 and ag["within"] == 0.001
+    text = run("optimize", *QUICK).output
+    assert f"agreement  {ag['agreeing']} of 4 independent restarts" in text
+    other = json.loads(run("optimize", *QUICK, "--method", "de", "--json").stdout)
+    assert other["agreement"] is None  # a single population has no restarts to compare

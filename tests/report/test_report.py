@@ -126,6 +126,7 @@ def test_run_report(tmp_path):
     assert res.exit_code == 0, res.output
     text = check_self_contained(out / "report.html")
     assert "T_w" in text and "Weakest seam points" in text and "fsw-heavy" in text
+    assert "independent restarts reach this S_P" in text  # the default method's agreement
 
 
 def test_study_report_and_landscape_cli(tmp_path):

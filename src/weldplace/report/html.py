@@ -125,6 +125,12 @@ def _placement_section(problem, record: dict, heading: str, img) -> str:
         f"({'feasible' if feasible else 'INFEASIBLE'}), configuration "
         f"{record.get('configuration', '')}, min |θ5| = {ev.min_theta5_deg[0]:.1f}°.</p>"
     )
+    ag = record.get("agreement")
+    if ag:
+        parts.append(
+            f"<p>Agreement: {ag['agreeing']} of {ag['restarts']} independent restarts reach "
+            f"this S_P within {100 * ag['within']:g} %.</p>"
+        )
     rows = point_rows(problem, P, ev)
     s_mm = np.array([r["s_mm"] for r in rows])
     order = np.argsort(np.where(np.isfinite(S), S, np.inf))[:5]
