@@ -26,6 +26,8 @@ from scipy.stats import qmc
 from weldplace.optimize.base import BudgetExhausted, Objective, Optimizer
 from weldplace.optimize.cmaes_batch import BatchCMA
 
+#: a restart with fewer evaluations than this evaluates the full seam only
+MIN_COARSE_BUDGET = 200
 #: two restarts agree when their best values differ by at most this, relative
 AGREEMENT_TOL = 1e-3
 
@@ -103,6 +105,8 @@ class Multistart(Optimizer):
         span = obj.hi - obj.lo
 
         def coarse(U: np.ndarray) -> np.ndarray:
+            if budget < MIN_COARSE_BUDGET:  # too small to spend any on approximations
+                return obj(obj.lo + span * U)
             return obj.coarse(obj.lo + span * U)
 
         def full(U: np.ndarray) -> np.ndarray:
