@@ -17,7 +17,8 @@ from weldplace.cli.common import (
     json_option,
 )
 from weldplace.cli.options import problem_options, spec_from_options
-from weldplace.objective.report import point_failures, point_rows, write_csv_atomic
+from weldplace.io import write_csv_atomic
+from weldplace.objective.report import POINT_COLUMNS, point_failures, point_rows
 from weldplace.robot.ik import CONFIGURATIONS
 
 
@@ -61,7 +62,7 @@ def evaluate(placement, points_file, as_json, **case):
     for f in failures:
         counts[f["reason"]] = counts.get(f["reason"], 0) + 1
     if points_file is not None:
-        write_csv_atomic(points_file, point_rows(problem, P, ev))
+        write_csv_atomic(points_file, point_rows(problem, P, ev), POINT_COLUMNS)
     feasible = bool(ev.feasible[0])
     S = ev.S[0]
     weakest = int(np.nanargmin(S)) + 1 if np.isfinite(S).any() else None

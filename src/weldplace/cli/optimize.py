@@ -12,7 +12,8 @@ from weldplace.cell.placement import UNITS, VARIABLES, placement_pose
 from weldplace.cli.common import SEED, compile_notice, emit_json, json_option, out_option
 from weldplace.cli.options import problem_options, spec_from_options
 from weldplace.files import dump_json
-from weldplace.objective.report import point_rows, write_csv_atomic, write_text_atomic
+from weldplace.io import write_csv_atomic, write_text_atomic
+from weldplace.objective.report import POINT_COLUMNS, point_rows
 from weldplace.optimize import METHODS
 from weldplace.optimize.settings import coerce
 from weldplace.study.run import DEFAULT_METHOD, PAPER_BUDGET, make_optimizer, optimize_placement
@@ -120,7 +121,9 @@ def optimize(method, seed, budget, settings, out_dir, as_json, **case):
             "pose_matrix": placement_pose(np.array(record["placement"])).tolist(),
         }
         write_text_atomic(out_dir / "result.json", dump_json(full) + "\n")
-        write_csv_atomic(out_dir / "points.csv", point_rows(problem, run.result.x, run.evaluation))
+        write_csv_atomic(
+            out_dir / "points.csv", point_rows(problem, run.result.x, run.evaluation), POINT_COLUMNS
+        )
         doc["out"] = str(out_dir)
     if as_json:
         emit_json(doc)

@@ -79,9 +79,9 @@ def landscape(vars_, base, ranges, grid, out_dir, as_json, **case):
     Writes landscape_VX_VY.png/svg (S_P, the paper's Figure 10) and feasibility_VX_VY.png/svg
     (reachable, out of reach, joint limit or jump, cell).
     """
+    from weldplace.io import write_text_atomic
     from weldplace.objective.landscape import REASONS
     from weldplace.objective.landscape import landscape as compute
-    from weldplace.objective.report import write_text_atomic
     from weldplace.plots.landscape import feasibility_figure, landscape_figure
 
     problem = spec_from_options(case).build()

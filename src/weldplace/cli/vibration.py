@@ -17,7 +17,7 @@ from weldplace.cli.common import (
 )
 from weldplace.errors import VibrationError
 from weldplace.files import dump_json
-from weldplace.objective.report import write_text_atomic
+from weldplace.io import write_text_atomic
 from weldplace.vibration.analysis import (
     DEFAULT_HARMONICS,
     DEFAULT_LOWPASS_HZ,

@@ -19,6 +19,7 @@ import numpy as np
 from numba import njit, prange
 
 from weldplace.cell.keepout import cell_violation
+from weldplace.tolerances import ANGLE_TOL, REACH_TOL, SINGULAR_TOL, TIE_TOL
 
 # The point loop reads 12 seam rows and writes 12 output rows. LLVM's default limit on
 # runtime alias checks keeps such a loop scalar; raising it lets the loop vectorise
@@ -26,7 +27,6 @@ from weldplace.cell.keepout import cell_violation
 llvm.set_option("", "--vectorize-memory-check-threshold=512")
 
 TWO_PI = 2.0 * math.pi
-LIMIT_TOL = 1e-9
 #: geo layout: d1, a1, a2, a3, d4, d6, L3, psi, cos psi, sin psi
 N_GEO = 10
 #: rows of the per-point buffer: q1..q6 [rad], L_e [N/µm], L_a2, L_a3 [m], S, theta5 [rad],
@@ -185,7 +185,7 @@ def solve_points(Rw, tw, S, geo, off, invK, tool_R, tool_t, F_t, cfg, out):
         D2 = dr * dr + dh * dh
         cbr = (D2 - a2 * a2 - L3 * L3) / (2.0 * a2 * L3)
         acb = abs(cbr)
-        deficit = acb - 1.0 if acb > 1.0 + 1e-9 else 0.0
+        deficit = acb - 1.0 if acb > 1.0 + REACH_TOL else 0.0
         cb = min(1.0, max(-1.0, cbr))
         sbm = math.sqrt(max(0.0, 1.0 - cb * cb))
         sbeta = selb * sbm  # the elbow branch is the sign of beta (SPEC §2)
@@ -207,7 +207,7 @@ def solve_points(Rw, tw, S, geo, off, invK, tool_R, tool_t, F_t, cfg, out):
         m12 = e02 * r02 + e12 * r12
         m22 = -(e01 * r02 + e11 * r12 + e21 * r22)
         sb = math.sqrt(m02 * m02 + m12 * m12)
-        sing = sb < 1e-12
+        sing = sb < SINGULAR_TOL
         isb = 1.0 / (1.0 if sing else sb)
         ca = 1.0 if sing else m02 * isb
         sa = 0.0 if sing else m12 * isb
@@ -257,7 +257,7 @@ def solve_points(Rw, tw, S, geo, off, invK, tool_R, tool_t, F_t, cfg, out):
         L_e = math.sqrt(FF / (CF0 * CF0 + CF1 * CF1 + CF2 * CF2)) * 1e-6
         fz = s1 * Fx - c1 * Fy
         den = math.sqrt(max(FF - fz * fz, 0.0))
-        okd = den > 1e-12 * math.sqrt(FF)
+        okd = den > SINGULAR_TOL * math.sqrt(FF)
         iden = 1.0 / (den if okd else 1.0)
         La2 = abs(u2) * iden if okd else 0.0
         La3 = abs(u3) * iden if okd else 0.0
@@ -338,8 +338,8 @@ def follow_joints(buf, qlo, qhi, max_step, code, joint, amount, excess):
                 umin = min(umin, u[i])
                 umax = max(umax, u[i])
         lo, hi = qlo[j], qhi[j]
-        kmin = math.ceil((lo - LIMIT_TOL - umin) / TWO_PI)
-        kmax = math.floor((hi + LIMIT_TOL - umax) / TWO_PI)
+        kmin = math.ceil((lo - ANGLE_TOL - umin) / TWO_PI)
+        kmax = math.floor((hi + ANGLE_TOL - umax) / TWO_PI)
         if kmin <= kmax:
             k = min(max(round(-u0 / TWO_PI), kmin), kmax)
         else:
@@ -351,21 +351,21 @@ def follow_joints(buf, qlo, qhi, max_step, code, joint, amount, excess):
             val = u[i] + shift
             row[i] = val
             over = max(lo - val, val - hi)
-            if over > LIMIT_TOL:
+            if over > ANGLE_TOL:
                 _mark(code, joint, amount, i, LIMIT, j, over)
                 excess[i] += over
 
 
 @njit(cache=True, inline="always")
 def _better(k0, k1, b0, b1):
-    """Lexicographic ``(k0, k1) < (b0, b1)`` with ties within 1e-9 relative going to the
+    """Lexicographic ``(k0, k1) < (b0, b1)`` with ties within `TIE_TOL` relative going to the
     earlier configuration (noflip before flip, whose S_P differ only by round-off)."""
     if b0 == np.inf:
         return True
-    t0 = 1e-9 * max(1.0, abs(b0))
+    t0 = TIE_TOL * max(1.0, abs(b0))
     if k0 < b0 - t0:
         return True
-    return abs(k0 - b0) <= t0 and k1 < b1 - 1e-9 * max(1.0, abs(b1))
+    return abs(k0 - b0) <= t0 and k1 < b1 - TIE_TOL * max(1.0, abs(b1))
 
 
 @njit(cache=True)

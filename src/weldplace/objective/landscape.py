@@ -12,7 +12,8 @@ import numpy as np
 from weldplace.cell.placement import VARIABLES
 from weldplace.errors import InputError
 from weldplace.objective.kernel import JUMP, LIMIT, UNREACHABLE
-from weldplace.objective.problem import CELL_TOL, Problem
+from weldplace.objective.problem import Problem
+from weldplace.tolerances import CELL_TOL
 
 #: reasons, in the order they are reported (the first that applies)
 REASONS = ("feasible", "out of reach (IK)", "joint limit", "joint jump", "cell (floor, keep-out)")

@@ -20,12 +20,11 @@ from weldplace.robot.ik import (
 from weldplace.robot.model import Robot
 from weldplace.seams.seam import Seam
 from weldplace.stability.indices import PAPER_FORCE, WeldForce
+from weldplace.tolerances import CELL_TOL
 
 AUTO = "auto"
 #: Violation per metre of cell intrusion: 1 cm weighs as much as one failing seam point.
 CELL_WEIGHT = 100.0
-#: Cell intrusion below this [m] counts as none (round-off).
-CELL_TOL = 1e-12
 #: Largest joint change between neighbouring seam points before it counts as a jump.
 DEFAULT_MAX_STEP_DEG = 30.0
 #: Bytes of per-point output per placement and seam point: q (6) and indices (5) as

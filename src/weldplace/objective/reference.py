@@ -16,11 +16,10 @@ import numpy as np
 from weldplace.cell.placement import placement_pose
 from weldplace.geometry import wrap_angle
 from weldplace.objective.kernel import JUMP, LIMIT, OK, UNREACHABLE
-from weldplace.objective.problem import AUTO, CELL_TOL, CELL_WEIGHT, Problem
+from weldplace.objective.problem import AUTO, CELL_WEIGHT, Problem
 from weldplace.robot.ik import configuration_index, ikine_a, wrist_centre
 from weldplace.stability.indices import pose_indices
-
-LIMIT_TOL = 1e-9
+from weldplace.tolerances import ANGLE_TOL, CELL_TOL, TIE_TOL
 
 
 @dataclass
@@ -80,11 +79,11 @@ def reference_evaluate(problem: Problem, P: np.ndarray) -> ReferenceResult:
 
 
 def _better(key, best) -> bool:
-    """``key < best`` with ties within 1e-9 relative kept by the earlier configuration."""
-    t0 = 1e-9 * max(1.0, abs(best[0]))
+    """``key < best`` with ties within `TIE_TOL` relative kept by the earlier configuration."""
+    t0 = TIE_TOL * max(1.0, abs(best[0]))
     if key[0] < best[0] - t0:
         return True
-    return abs(key[0] - best[0]) <= t0 and key[1] < best[1] - 1e-9 * max(1.0, abs(best[1]))
+    return abs(key[0] - best[0]) <= t0 and key[1] < best[1] - TIE_TOL * max(1.0, abs(best[1]))
 
 
 def _one_configuration(problem: Problem, T: np.ndarray, k: int):
@@ -154,8 +153,8 @@ def _follow(q, ok, qlim, max_step, why, excess) -> None:
         shifts = [
             kk
             for kk in range(-3, 4)
-            if u.min() + 2 * math.pi * kk >= lo - LIMIT_TOL
-            and u.max() + 2 * math.pi * kk <= hi + LIMIT_TOL
+            if u.min() + 2 * math.pi * kk >= lo - ANGLE_TOL
+            and u.max() + 2 * math.pi * kk <= hi + ANGLE_TOL
         ]
         if shifts:
             kk = min(shifts, key=lambda s: (abs(u[0] + 2 * math.pi * s), s))
@@ -164,7 +163,7 @@ def _follow(q, ok, qlim, max_step, why, excess) -> None:
         val = u + 2 * math.pi * kk
         q[idx, j] = val
         over = np.maximum(lo - val, val - hi)
-        for t in np.flatnonzero(over > LIMIT_TOL):
+        for t in np.flatnonzero(over > ANGLE_TOL):
             mark(idx[t], LIMIT, j, over[t])
             excess[idx[t]] += over[t]
 

@@ -2,17 +2,13 @@
 
 from __future__ import annotations
 
-import csv
 import math
-import os
-import tempfile
-from pathlib import Path
 
 import numpy as np
 
-from weldplace.files import file_mode
 from weldplace.objective.kernel import JUMP, LIMIT, UNREACHABLE
-from weldplace.objective.problem import CELL_TOL, Evaluation, Problem
+from weldplace.objective.problem import Evaluation, Problem
+from weldplace.tolerances import CELL_TOL
 
 POINT_COLUMNS = (
     "point",
@@ -143,45 +139,6 @@ def _reach_gap(problem: Problem, P: np.ndarray, i: int, config: int) -> float:
 def _num(v: float) -> float | None:
     v = float(v)
     return v if math.isfinite(v) else None
-
-
-def write_atomic(path: str | Path, write) -> None:
-    """Call ``write(fh)`` on a temporary file beside ``path``, then rename it into place,
-    so a failure leaves nothing half-written."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", newline="", encoding="utf-8") as fh:
-            write(fh)
-        os.chmod(tmp, file_mode())  # mkstemp makes 0600; colleagues share results folders
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
-def write_text_atomic(path: str | Path, text: str) -> None:
-    write_atomic(path, lambda fh: fh.write(text))
-
-
-def write_csv_atomic(path: str | Path, rows: list[dict], columns=POINT_COLUMNS) -> None:
-    """Write ``rows`` (dicts) as CSV with ``columns``; empty cells for None."""
-
-    def write(fh):
-        w = csv.DictWriter(fh, fieldnames=list(columns))
-        w.writeheader()
-        for row in rows:
-            w.writerow({c: "" if row[c] is None else _fmt(row[c]) for c in columns})
-
-    write_atomic(path, write)
-
-
-def _fmt(v) -> str:
-    if isinstance(v, bool):
-        return "1" if v else "0"
-    if isinstance(v, float):
-        return f"{v:.9g}"
-    return str(v)
 
 
 def ellipsoid_at(problem: Problem, ev: Evaluation, i: int, k: int = 0) -> dict:

@@ -14,12 +14,12 @@ from weldplace import __version__
 from weldplace.cell.placement import UNITS, VARIABLES, placement_pose
 from weldplace.errors import InputError, StudyError
 from weldplace.files import load_json
+from weldplace.io import write_text_atomic
 from weldplace.objective.report import (
     ellipsoid_at,
     placed_geometry,
     point_rows,
     robot_chains,
-    write_text_atomic,
 )
 from weldplace.objective.spec import ProblemSpec
 from weldplace.study.stats import PAPER_FIGURES

@@ -26,6 +26,7 @@ import numpy as np
 from weldplace.errors import UnsupportedRobotError
 from weldplace.geometry import inv_pose, rotx, rotz, wrap_angle
 from weldplace.robot.model import Robot
+from weldplace.tolerances import ANGLE_TOL, REACH_TOL, SINGULAR_TOL
 
 SHOULDERS = ("front", "back")
 ELBOWS = ("up", "down")
@@ -35,8 +36,6 @@ CONFIGURATIONS = tuple(f"{s}/{e}/{w}" for s in SHOULDERS for e in ELBOWS for w i
 DEFAULT_CONFIGURATION = "front/up/noflip"
 
 _ALPHA_FAMILY = np.deg2rad([0.0, 90.0, 0.0, 90.0, -90.0, 90.0])
-_TOL = 1e-9
-_SINGULAR = 1e-12
 
 
 @dataclass(frozen=True)
@@ -72,7 +71,7 @@ def configuration_index(name: str) -> int:
 def check_ik_family(robot: Robot) -> None:
     """Raise `UnsupportedRobotError` unless the analytic IK solves this robot exactly."""
     problems = []
-    if not np.allclose(robot.alpha, _ALPHA_FAMILY, atol=_TOL):
+    if not np.allclose(robot.alpha, _ALPHA_FAMILY, atol=ANGLE_TOL):
         problems.append(
             f"twists alpha = {np.round(np.rad2deg(robot.alpha), 6).tolist()}°, "
             "need (0, 90, 0, 90, -90, 90)°"
@@ -85,7 +84,7 @@ def check_ik_family(robot: Robot) -> None:
         ("d of joint 3", robot.d[2]),
         ("d of joint 5", robot.d[4]),
     ):
-        if abs(value) > _TOL:
+        if abs(value) > ANGLE_TOL:
             problems.append(f"{label} = {value} m, need 0")
     if robot.a[2] <= 0.0 or np.hypot(robot.a[3], robot.d[3]) <= 0.0:
         problems.append("upper arm a2 and forearm hypot(a3, d4) must be > 0")
@@ -104,7 +103,7 @@ def wrist_centre(robot: Robot, T: np.ndarray) -> np.ndarray:
 
 def within_limits(q: np.ndarray, qlim: np.ndarray) -> np.ndarray:
     """True where every joint of ``q : (..., 6)``, or ``q ± 2π``, lies inside ``qlim``."""
-    lo, hi = qlim[:, 0] - _TOL, qlim[:, 1] + _TOL
+    lo, hi = qlim[:, 0] - ANGLE_TOL, qlim[:, 1] + ANGLE_TOL
     ok = np.zeros(q.shape, dtype=bool)
     for k in (-1.0, 0.0, 1.0):
         qk = q + 2.0 * np.pi * k
@@ -134,7 +133,7 @@ def ikine_a(robot: Robot, T: np.ndarray) -> IKSolution:
         r = np.cos(th1) * w[..., 0] + np.sin(th1) * w[..., 1]
         dr, dh = r - a1, w[..., 2] - d1
         cb = (dr**2 + dh**2 - a2**2 - L3**2) / (2.0 * a2 * L3)
-        ok = np.abs(cb) <= 1.0 + _TOL
+        ok = np.abs(cb) <= 1.0 + REACH_TOL
         acb = np.arccos(np.clip(cb, -1.0, 1.0))
         for e in range(2):
             beta = -acb if e == 0 else acb  # "up": beta <= 0 (SPEC §2)
@@ -159,7 +158,7 @@ def _zyz(M: np.ndarray):
     """
     sb = np.hypot(M[..., 0, 2], M[..., 1, 2])
     b = np.arctan2(sb, M[..., 2, 2])
-    a = np.where(sb < _SINGULAR, 0.0, np.arctan2(M[..., 1, 2], M[..., 0, 2]))
+    a = np.where(sb < SINGULAR_TOL, 0.0, np.arctan2(M[..., 1, 2], M[..., 0, 2]))
     ca, sa = np.cos(a), np.sin(a)
     c = np.arctan2(ca * M[..., 1, 0] - sa * M[..., 0, 0], ca * M[..., 1, 1] - sa * M[..., 0, 1])
     return (a, b, c), (a + np.pi, -b, c + np.pi)

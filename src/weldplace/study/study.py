@@ -36,8 +36,8 @@ from weldplace import __version__
 from weldplace.cell.placement import VARIABLES
 from weldplace.errors import InputError, Interrupted, StudyError
 from weldplace.files import dump_json, load_json
+from weldplace.io import write_text_atomic
 from weldplace.objective.best_known import best_known_for
-from weldplace.objective.report import write_text_atomic
 from weldplace.objective.spec import ProblemSpec
 from weldplace.study.run import PAPER_BUDGET, make_optimizer, optimize_placement
 from weldplace.study.stats import study_stats

@@ -1,0 +1,55 @@
+"""Writing result files atomically: a failure leaves nothing half-written.
+
+Used by every layer that writes results (optimize, study, report, vibration); reading the
+user's files is `weldplace.files`.
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+import tempfile
+from collections.abc import Callable, Iterable
+from pathlib import Path
+
+from weldplace.files import file_mode
+
+
+def write_atomic(path: str | Path, write: Callable) -> None:
+    """Call ``write(fh)`` on a temporary file beside ``path``, then rename it into place."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", newline="", encoding="utf-8") as fh:
+            write(fh)
+        os.chmod(tmp, file_mode())  # mkstemp makes 0600; colleagues share results folders
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_text_atomic(path: str | Path, text: str) -> None:
+    write_atomic(path, lambda fh: fh.write(text))
+
+
+def write_csv_atomic(path: str | Path, rows: list[dict], columns: Iterable[str]) -> None:
+    """Write ``rows`` (dicts) as CSV with ``columns``; empty cells for None, floats to 9
+    significant digits, booleans as 1/0."""
+    columns = list(columns)
+
+    def write(fh):
+        w = csv.DictWriter(fh, fieldnames=columns)
+        w.writeheader()
+        for row in rows:
+            w.writerow({c: "" if row[c] is None else _fmt(row[c]) for c in columns})
+
+    write_atomic(path, write)
+
+
+def _fmt(v) -> str:
+    if isinstance(v, bool):
+        return "1" if v else "0"
+    if isinstance(v, float):
+        return f"{v:.9g}"
+    return str(v)
