@@ -13,6 +13,7 @@ The kernel is specialised to the analytic-IK robot family (`robot.ik.check_ik_fa
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import llvmlite.binding as llvm
 import numpy as np
@@ -27,14 +28,133 @@ from weldplace.tolerances import ANGLE_TOL, REACH_TOL, SINGULAR_TOL, TIE_TOL
 llvm.set_option("", "--vectorize-memory-check-threshold=512")
 
 TWO_PI = 2.0 * math.pi
-#: geo layout: d1, a1, a2, a3, d4, d6, L3, psi, cos psi, sin psi
-N_GEO = 10
-#: rows of the per-point buffer: q1..q6 [rad], L_e [N/µm], L_a2, L_a3 [m], S, theta5 [rad],
-#: reach deficit (0 where reachable)
-ROW_Q, ROW_LE, ROW_S, ROW_TH5, ROW_DEFICIT = 0, 6, 9, 10, 11
-N_ROWS = 12
+#: rows of the per-point buffer, by name: joint angles [rad], L_e [N/µm], L_a2, L_a3 [m],
+#: S, theta5 [rad], reach deficit |cos β| − 1 (0 where reachable)
+ROWS = ("q1", "q2", "q3", "q4", "q5", "q6", "L_e", "L_a2", "L_a3", "S", "theta5", "deficit")
+ROW = {name: i for i, name in enumerate(ROWS)}
+ROW_Q, ROW_LE, ROW_S = ROW["q1"], ROW["L_e"], ROW["S"]
+ROW_TH5, ROW_DEFICIT = ROW["theta5"], ROW["deficit"]
+N_ROWS = len(ROWS)
+#: the rows copied out per point besides q, in this order, into `KernelOutput.indices`
+INDEX_ROWS = ROWS[ROW_LE : ROW_TH5 + 1]
 #: per-point failure codes, in the order they take precedence (the first reason is kept)
 OK, UNREACHABLE, LIMIT, JUMP = 0, 1, 2, 3
+
+
+class KernelInput(NamedTuple):
+    """Everything the kernel reads about one problem, by name; built by `pack`.
+
+    Lengths in m, angles in rad, stiffness in N·m/rad. The robot enters through the
+    quantities its analytic IK needs (``robot.ik``: ``L3``, ``psi`` from a3 and d4).
+    """
+
+    seam: np.ndarray  #: (12, n) seam poses in the workpiece frame: rotation row-major, position
+    d1: float  #: MDH d of joint 1 (shoulder height)
+    a1: float  #: MDH a of link 1 (shoulder offset)
+    a2: float  #: upper arm length
+    d6: float  #: MDH d of joint 6 (flange offset)
+    L3: float  #: joint 3 → wrist centre length, hypot(a3, d4)
+    psi: float  #: its fixed angle atan2(−d4, a3)
+    cos_psi: float
+    sin_psi: float
+    offset: np.ndarray  #: (6,) joint zero offsets
+    inv_k: np.ndarray  #: (6,) joint compliances 1/K_theta
+    q_lo: np.ndarray  #: (6,) lower joint limits
+    q_hi: np.ndarray  #: (6,) upper joint limits
+    tool_R: np.ndarray  #: (3, 3) tool rotation in the flange frame
+    tool_t: np.ndarray  #: (3,) tool translation in the flange frame
+    force: np.ndarray  #: (3,) welding force in the tool frame [N]
+    configs: np.ndarray  #: (c,) int64 configurations to try (indices into CONFIGURATIONS)
+    max_step: float  #: largest joint step between neighbouring seam points
+    cell_on: bool  #: check floor and keep-out
+    box: np.ndarray  #: (2, 3) fixture box lo, hi in the workpiece frame (zeros if none)
+    has_box: bool
+    radius: float  #: keep-out cylinder radius
+    height: float  #: keep-out cylinder height
+
+
+class KernelOutput(NamedTuple):
+    """What the kernel writes: ``(m,)`` summaries, then the per-point arrays of the
+    configuration kept (``(m, n, ...)``; see `evaluate_batch`)."""
+
+    S_P: np.ndarray  #: Σ S_i over reachable points
+    n_fail: np.ndarray  #: int64 points failing anything
+    n_jump: np.ndarray  #: int64 points whose first failure is a jump
+    excess: np.ndarray  #: summed reach deficit and excess [rad] of the failing points
+    cell_violation: np.ndarray  #: [m]
+    min_theta5: np.ndarray  #: min |theta5| over reachable points [rad]
+    configuration: np.ndarray  #: int64 the configuration kept
+    q: np.ndarray  #: (m, n, 6) joint angles followed along the seam [rad]
+    indices: np.ndarray  #: (m, n, len(INDEX_ROWS)) the rows `INDEX_ROWS`
+    code: np.ndarray  #: (m, n) int8 first failure (`OK`, `UNREACHABLE`, `LIMIT`, `JUMP`)
+    joint: np.ndarray  #: (m, n) int8 joint (0-based) of a limit or jump, else −1
+    amount: np.ndarray  #: (m, n) reach deficit, or [rad] past the limit / the jump
+
+
+#: the fields of `KernelOutput` that hold one value per placement
+SUMMARIES = KernelOutput._fields[:7]
+#: bytes per placement and seam point of the per-point fields of `KernelOutput`
+POINT_BYTES = (6 + len(INDEX_ROWS) + 1) * 8 + 2
+
+
+def pack(robot, seam, force, cell, configs, max_step: float) -> KernelInput:
+    """The kernel's input for ``robot`` (analytic-IK family), ``seam`` (``poses (n, 4, 4)``,
+    ``fixture`` box or None), the tool-frame ``force`` vector [N], ``cell``, the
+    configurations ``configs`` to try and the joint step limit ``max_step`` [rad]."""
+    L3 = math.hypot(robot.a[3], robot.d[3])
+    poses = seam.poses
+    rows = np.concatenate([poses[:, :3, :3].reshape(-1, 9).T, poses[:, :3, 3].T], axis=0)
+    has_box = seam.fixture is not None
+    return KernelInput(
+        seam=np.ascontiguousarray(rows),
+        d1=float(robot.d[0]),
+        a1=float(robot.a[1]),
+        a2=float(robot.a[2]),
+        d6=float(robot.d[5]),
+        L3=L3,
+        psi=math.atan2(-robot.d[3], robot.a[3]),
+        cos_psi=robot.a[3] / L3,
+        sin_psi=-robot.d[3] / L3,
+        offset=np.array(robot.offset, dtype=float),
+        inv_k=1.0 / np.array(robot.stiffness, dtype=float),
+        q_lo=np.array(robot.qlim[:, 0], dtype=float),
+        q_hi=np.array(robot.qlim[:, 1], dtype=float),
+        tool_R=np.ascontiguousarray(robot.tool[:3, :3], dtype=float),
+        tool_t=np.array(robot.tool[:3, 3], dtype=float),
+        force=np.array(force, dtype=float),
+        configs=np.asarray(configs, dtype=np.int64),
+        max_step=float(max_step),
+        cell_on=bool(cell.enabled),
+        box=np.array(seam.fixture if has_box else np.zeros((2, 3)), dtype=float),
+        has_box=has_box,
+        radius=float(cell.keepout_radius),
+        height=float(cell.keepout_height),
+    )
+
+
+def allocate(m: int, n: int, rows: int) -> KernelOutput:
+    """Outputs for ``m`` placements on ``n`` points, per-point arrays for ``rows`` of them."""
+    return KernelOutput(
+        S_P=np.empty(m),
+        n_fail=np.empty(m, np.int64),
+        n_jump=np.empty(m, np.int64),
+        excess=np.empty(m),
+        cell_violation=np.empty(m),
+        min_theta5=np.empty(m),
+        configuration=np.empty(m, np.int64),
+        q=np.empty((rows, n, 6)),
+        indices=np.empty((rows, n, len(INDEX_ROWS))),
+        code=np.empty((rows, n), np.int8),
+        joint=np.empty((rows, n), np.int8),
+        amount=np.empty((rows, n)),
+    )
+
+
+def chunk(out: KernelOutput, a: int, b: int, rows: slice) -> KernelOutput:
+    """Views of ``out`` for placements ``a:b``: summaries sliced ``a:b``, per-point ``rows``."""
+    n_sum = len(SUMMARIES)
+    return KernelOutput(*(x[a:b] if k < n_sum else x[rows] for k, x in enumerate(out)))
+
 
 # Cephes atan (S. L. Moshier): rational approximation after range reduction, relative
 # error ~1e-16; written with selects only so that it vectorises (libm's atan2 does not,
@@ -97,24 +217,18 @@ def _column(zx, zy, zz, rx, ry, rz, Fx, Fy, Fz, inv_k):
 
 
 @njit(cache=True, fastmath={"contract"}, error_model="numpy")
-def solve_points(Rw, tw, S, geo, off, invK, tool_R, tool_t, F_t, cfg, out):
+def solve_points(Rw, tw, inp, cfg, out):
     """IK in configuration ``cfg`` and the indices at every seam point of one placement.
 
-    ``Rw (3, 3)``, ``tw (3,)`` place the workpiece; ``S (12, n)`` holds the seam poses
-    (rotation row-major, then position). Fills ``out (12, n)`` (rows: see ``ROW_*``).
-    Unreachable points get a positive reach deficit ``|cos β| − 1`` and meaningless values.
+    ``Rw (3, 3)``, ``tw (3,)`` place the workpiece; ``inp`` is the `KernelInput`. Fills
+    ``out (N_ROWS, n)`` (rows: `ROWS`). Unreachable points get a positive reach deficit
+    ``|cos β| − 1`` and meaningless values.
     """
+    S = inp.seam
     n = S.shape[1]
-    d1, a1, a2, d6, L3, psi, cpsi, spsi = (
-        geo[0],
-        geo[1],
-        geo[2],
-        geo[5],
-        geo[6],
-        geo[7],
-        geo[8],
-        geo[9],
-    )
+    d1, a1, a2, d6, L3 = inp.d1, inp.a1, inp.a2, inp.d6, inp.L3
+    psi, cpsi, spsi = inp.psi, inp.cos_psi, inp.sin_psi
+    off, invK, tool_R, tool_t, F_t = inp.offset, inp.inv_k, inp.tool_R, inp.tool_t, inp.force
     ssh = -1.0 if cfg // 4 == 1 else 1.0
     selb = -1.0 if (cfg // 2) % 2 == 0 else 1.0
     flip = cfg % 2
@@ -385,58 +499,34 @@ def placement_rotation(P):
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
-def evaluate_batch(
-    P,
-    S,
-    geo,
-    off,
-    invK,
-    qlo,
-    qhi,
-    tool_R,
-    tool_t,
-    F_t,
-    configs,
-    max_step,
-    cell_on,
-    box,
-    has_box,
-    radius,
-    height,
-    S_P,
-    n_fail,
-    n_jump,
-    excess_sum,
-    cell_viol,
-    min_th5,
-    chosen,
-    q_out,
-    ind_out,
-    code_out,
-    joint_out,
-    amount_out,
-):
-    """Evaluate ``m`` placements ``P (m, 6)`` [m, °] on the seam ``S (12, n)``.
+def evaluate_batch(P, inp, out):
+    """Evaluate ``m`` placements ``P (m, 6)`` [m, °] of the problem ``inp`` (`KernelInput`)
+    into ``out`` (`KernelOutput`, ``m`` rows).
 
-    For each placement the configurations in ``configs`` are tried and the best is kept:
+    For each placement the configurations in ``inp.configs`` are tried and the best is kept:
     the feasible one with the largest S_P, else the one with the smallest violation.
-    Outputs: ``(m,)`` summaries (``n_fail`` points failing anything, ``n_jump`` of them
-    failing first by a jump) and the per-point arrays of the configuration kept:
-    ``q_out (m, n, 6)``, ``ind_out (m, n, 5)`` (L_e, L_a2, L_a3, S, theta5; NaN where
-    unreachable) and the first failure reason ``code_out``, ``joint_out``,
-    ``amount_out (m, n)`` (see `follow_joints`).
+    Per point, ``out`` holds that configuration's joint angles and `INDEX_ROWS` (NaN where
+    unreachable) and the first failure reason (see `follow_joints`).
     """
+    S = inp.seam
     m, n = P.shape[0], S.shape[1]
+    n_ind = len(INDEX_ROWS)
+    # outputs by name, outside the parallel loop (numba's parfors lose writes made
+    # through a tuple's attribute inside prange)
+    S_P, n_fail, n_jump, excess = out.S_P, out.n_fail, out.n_jump, out.excess
+    cell_viol, min_th5, chosen = out.cell_violation, out.min_theta5, out.configuration
+    q_out, ind_out = out.q, out.indices
+    code_out, joint_out, amount_out = out.code, out.joint, out.amount
     for t in prange(m):
         Rw, tw = placement_rotation(P[t])
-        if cell_on:
+        if inp.cell_on:
             pts = np.empty((n, 3))
             for i in range(n):
                 for a in range(3):
                     pts[i, a] = (
                         Rw[a, 0] * S[9, i] + Rw[a, 1] * S[10, i] + Rw[a, 2] * S[11, i] + tw[a]
                     )
-            cell_viol[t] = cell_violation(Rw, tw, box, has_box, pts, radius, height)
+            cell_viol[t] = cell_violation(Rw, tw, inp.box, inp.has_box, pts, inp.radius, inp.height)
         else:
             cell_viol[t] = 0.0
         buf = np.empty((N_ROWS, n))
@@ -445,14 +535,14 @@ def evaluate_batch(
         amount = np.empty(n)
         exc = np.empty(n)
         best0, best1 = np.inf, np.inf
-        for c in range(configs.shape[0]):
-            solve_points(Rw, tw, S, geo, off, invK, tool_R, tool_t, F_t, configs[c], buf)
+        for c in range(inp.configs.shape[0]):
+            solve_points(Rw, tw, inp, inp.configs[c], buf)
             for i in range(n):
                 exc[i] = buf[ROW_DEFICIT, i]
                 code[i] = UNREACHABLE if exc[i] > 0.0 else OK
                 joint[i] = -1
                 amount[i] = exc[i]
-            follow_joints(buf, qlo, qhi, max_step, code, joint, amount, exc)
+            follow_joints(buf, inp.q_lo, inp.q_hi, inp.max_step, code, joint, amount, exc)
             nf = 0
             nj = 0
             es = 0.0
@@ -473,8 +563,8 @@ def evaluate_batch(
             S_P[t] = total
             n_fail[t] = nf
             n_jump[t] = nj
-            excess_sum[t] = es
-            chosen[t] = configs[c]
+            excess[t] = es
+            chosen[t] = inp.configs[c]
             th5 = np.inf
             for i in range(n):
                 code_out[t, i] = code[i]
@@ -485,6 +575,6 @@ def evaluate_batch(
                     th5 = min(th5, abs(buf[ROW_TH5, i]))
                 for j in range(6):
                     q_out[t, i, j] = buf[ROW_Q + j, i] if reach else np.nan
-                for j in range(5):
+                for j in range(n_ind):
                     ind_out[t, i, j] = buf[ROW_LE + j, i] if reach else np.nan
             min_th5[t] = th5

@@ -27,9 +27,8 @@ AUTO = "auto"
 CELL_WEIGHT = 100.0
 #: Largest joint change between neighbouring seam points before it counts as a jump.
 DEFAULT_MAX_STEP_DEG = 30.0
-#: Bytes of per-point output per placement and seam point: q (6) and indices (5) as
-#: float64, the failure code and joint as int8, the failure amount as float64.
-POINT_BYTES = 12 * 8 + 2
+#: Bytes of per-point output per placement and seam point (`kernel.KernelOutput`).
+POINT_BYTES = kernel.POINT_BYTES
 #: One kernel call fills per-point arrays of at most this many bytes; a larger batch
 #: (population × seam points) is evaluated in chunks of placements.
 CHUNK_BYTES = 256 * 2**20
@@ -80,6 +79,10 @@ class Evaluation:
         return [CONFIGURATIONS[k] for k in self.configuration]
 
 
+#: the per-point fields of `Evaluation` (None on the lean path of `Problem.fitness`)
+POINT_FIELDS = ("q", "L_e", "L_a2", "L_a3", "S", "reason", "reason_joint", "reason_amount")
+
+
 @dataclass(frozen=True, eq=False)
 class Problem:
     """Where to put ``seam`` in front of ``robot``: maximise S_P subject to feasibility.
@@ -94,7 +97,7 @@ class Problem:
     configuration: str = DEFAULT_CONFIGURATION
     bounds: Bounds = PAPER_BOUNDS
     max_step_deg: float = DEFAULT_MAX_STEP_DEG
-    _args: tuple = field(init=False, repr=False)
+    _input: kernel.KernelInput = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         check_ik_family(self.robot)
@@ -104,44 +107,15 @@ class Problem:
             configs = np.array([configuration_index(self.configuration)], dtype=np.int64)
         if not self.max_step_deg > 0:
             raise InputError(f"max_step_deg must be > 0, got {self.max_step_deg}")
-        r = self.robot
-        L3 = math.hypot(r.a[3], r.d[3])
-        geo = np.array(
-            [
-                r.d[0],
-                r.a[1],
-                r.a[2],
-                r.a[3],
-                r.d[3],
-                r.d[5],
-                L3,
-                math.atan2(-r.d[3], r.a[3]),
-                r.a[3] / L3,
-                -r.d[3] / L3,
-            ]
-        )
-        poses = self.seam.poses
-        seam_rows = np.concatenate([poses[:, :3, :3].reshape(-1, 9).T, poses[:, :3, 3].T], axis=0)
-        box = self.seam.fixture if self.seam.fixture is not None else np.zeros((2, 3))
-        args = (
-            np.ascontiguousarray(seam_rows),
-            geo,
-            np.array(r.offset),
-            1.0 / np.array(r.stiffness),
-            np.array(r.qlim[:, 0]),
-            np.array(r.qlim[:, 1]),
-            np.ascontiguousarray(r.tool[:3, :3]),
-            np.array(r.tool[:3, 3]),
+        inp = kernel.pack(
+            self.robot,
+            self.seam,
             self.force.tool_vector,
+            self.cell,
             configs,
             math.radians(self.max_step_deg),
-            self.cell.enabled,
-            np.array(box, dtype=float),
-            self.seam.fixture is not None,
-            float(self.cell.keepout_radius),
-            float(self.cell.keepout_height),
         )
-        object.__setattr__(self, "_args", args)
+        object.__setattr__(self, "_input", inp)
 
     @property
     def n_points(self) -> int:
@@ -171,41 +145,31 @@ class Problem:
             raise InputError(f"placements must have shape (m, 6), got {P.shape}")
         if not np.all(np.isfinite(P)):
             raise InputError("placements must be finite numbers")
-        m, n = len(P), self.seam.n
-        S_P, exc, cellv, th5 = (np.empty(m) for _ in range(4))
-        n_fail, n_jump, chosen = (np.empty(m, np.int64) for _ in range(3))
-        k = self._rows(m, keep_points)
-        q, ind = np.empty((k, n, 6)), np.empty((k, n, 5))
-        code, joint, amount = np.empty((k, n), np.int8), np.empty((k, n), np.int8), np.empty((k, n))
-        self._kernel(
-            P,
-            (S_P, n_fail, n_jump, exc, cellv, th5, chosen),
-            (q, ind, code, joint, amount),
-            keep_points,
-        )
+        out = kernel.allocate(len(P), self.seam.n, self._rows(len(P), keep_points))
+        self._kernel(P, out, keep_points)
+        cellv, n_fail = out.cell_violation, out.n_fail
         cell_bad = cellv > CELL_TOL
         feasible = (n_fail == 0) & ~cell_bad
         violation = np.where(
-            feasible, 0.0, n_fail + exc + CELL_WEIGHT * np.where(cell_bad, cellv, 0.0)
+            feasible, 0.0, n_fail + out.excess + CELL_WEIGHT * np.where(cell_bad, cellv, 0.0)
         )
+        if keep_points:
+            ind = {name: out.indices[..., k] for k, name in enumerate(kernel.INDEX_ROWS)}
+            points = {"q": out.q, "L_e": ind["L_e"], "L_a2": ind["L_a2"], "L_a3": ind["L_a3"]}
+            points |= {"S": ind["S"], "reason": out.code, "reason_joint": out.joint}
+            points |= {"reason_amount": out.amount}
+        else:
+            points = dict.fromkeys(POINT_FIELDS)
         return Evaluation(
-            S_P=S_P,
+            S_P=out.S_P,
             feasible=feasible,
-            ik_violations=n_fail - n_jump,
+            ik_violations=n_fail - out.n_jump,
             cell_violation=cellv,
             violation=violation,
-            configuration=chosen,
-            min_theta5_deg=np.rad2deg(th5),
-            jumps=n_jump,
-            **(
-                {"q": q, "L_e": ind[..., 0], "L_a2": ind[..., 1], "L_a3": ind[..., 2]}
-                | {"S": ind[..., 3], "reason": code, "reason_joint": joint}
-                | {"reason_amount": amount}
-                if keep_points
-                else dict.fromkeys(
-                    ("q", "L_e", "L_a2", "L_a3", "S", "reason", "reason_joint", "reason_amount")
-                )
-            ),
+            configuration=out.configuration,
+            min_theta5_deg=np.rad2deg(out.min_theta5),
+            jumps=out.n_jump,
+            **points,
         )
 
     def fitness(self, P: np.ndarray) -> np.ndarray:
@@ -229,14 +193,12 @@ class Problem:
             )
         return m
 
-    def _kernel(self, P, summaries, per_point, keep_points: bool) -> None:
+    def _kernel(self, P, out: kernel.KernelOutput, keep_points: bool) -> None:
         """The compiled kernel over ``P`` in chunks of placements whose per-point arrays
-        stay under `CHUNK_BYTES`; ``per_point`` holds all rows, or one chunk reused."""
+        stay under `CHUNK_BYTES`; ``out`` holds per-point rows for all, or one chunk reused."""
         m, n = len(P), self.seam.n
         chunk = max(1, CHUNK_BYTES // (n * POINT_BYTES))
         for a in range(0, m, chunk):
             b = min(m, a + chunk)
             rows = slice(a, b) if keep_points else slice(0, b - a)
-            kernel.evaluate_batch(
-                P[a:b], *self._args, *(s[a:b] for s in summaries), *(x[rows] for x in per_point)
-            )
+            kernel.evaluate_batch(P[a:b], self._input, kernel.chunk(out, a, b, rows))

@@ -34,6 +34,8 @@ class ReferenceResult:
     min_theta5_deg: float
     q: np.ndarray  #: (n, 6) [rad], followed along the seam
     S: np.ndarray  #: (n,)
+    indices: np.ndarray  #: (n, 5) L_e [N/µm], L_a2, L_a3 [m], S, |theta5| [rad] (NaN: unreachable)
+    excess: float  #: summed reach deficit and excess [rad] of the failing points
     reason: np.ndarray  #: (n,) first failure code per point (`kernel.OK`, …)
     reason_joint: np.ndarray  #: (n,) joint index of a limit or jump, else −1
     reason_amount: np.ndarray  #: (n,) reach deficit, or [rad] past the limit / jump
@@ -57,7 +59,7 @@ def reference_evaluate(problem: Problem, P: np.ndarray) -> ReferenceResult:
         key = (0.0, -res[0]) if res[1] == 0 else (1.0 + res[1] + res[2], 0.0)
         if best is None or _better(key, best[0]):
             best = (key, k, res)
-    _, k, (S_P, n_fail, excess, q, S, why, th5) = best
+    _, k, (S_P, n_fail, excess, q, ind, why, th5) = best
     cell_bad = cell > CELL_TOL
     feasible = n_fail == 0 and not cell_bad
     violation = 0.0 if feasible else n_fail + excess + (CELL_WEIGHT * cell if cell_bad else 0.0)
@@ -71,7 +73,9 @@ def reference_evaluate(problem: Problem, P: np.ndarray) -> ReferenceResult:
         configuration=k,
         min_theta5_deg=th5,
         q=q,
-        S=S,
+        S=ind[:, 3],
+        indices=ind,
+        excess=excess,
         reason=why[0],
         reason_joint=why[1],
         reason_amount=why[2],
@@ -90,7 +94,7 @@ def _one_configuration(problem: Problem, T: np.ndarray, k: int):
     robot = problem.robot
     n = len(T)
     q = np.full((n, 6), np.nan)
-    S = np.full(n, np.nan)
+    ind = np.full((n, 5), np.nan)
     reach = np.zeros(n, dtype=bool)
     excess = np.zeros(n)
     theta5 = []
@@ -99,8 +103,10 @@ def _one_configuration(problem: Problem, T: np.ndarray, k: int):
         if sol.reachable[k]:
             reach[i] = True
             q[i] = sol.q[k]
-            S[i] = float(pose_indices(robot, q[i], problem.force).S)
-            theta5.append(abs(wrap_angle(q[i, 4] + robot.offset[4])))
+            pi = pose_indices(robot, q[i], problem.force)
+            ind[i, :4] = pi.L_e, pi.L_a2, pi.L_a3, pi.S
+            ind[i, 4] = abs(wrap_angle(q[i, 4] + robot.offset[4]))
+            theta5.append(ind[i, 4])
         else:
             excess[i] = _reach_deficit(problem, T[i], shoulder=k // 4)
     why = (
@@ -110,9 +116,9 @@ def _one_configuration(problem: Problem, T: np.ndarray, k: int):
     )
     _follow(q, reach, robot.qlim, math.radians(problem.max_step_deg), why, excess)
     fail = why[0] != OK
-    S_P = float(np.sum(S[reach]))
+    S_P = float(np.sum(ind[reach, 3]))
     th5 = math.degrees(min(theta5)) if theta5 else math.inf
-    return S_P, int(fail.sum()), float(excess[fail].sum()), q, S, why, th5
+    return S_P, int(fail.sum()), float(excess[fail].sum()), q, ind, why, th5
 
 
 def _reach_deficit(problem: Problem, T: np.ndarray, shoulder: int) -> float:

@@ -1,0 +1,74 @@
+"""Every field of the kernel's named output against the plain per-pose reference.
+
+A new field of `kernel.KernelOutput` fails `test_every_field_has_a_check` until it gets a
+comparison here.
+"""
+
+import numpy as np
+import pytest
+
+from tests.objective.test_kernel import placements
+from weldplace.geometry import wrap_angle
+from weldplace.objective import kernel
+from weldplace.objective.problem import AUTO, Problem
+from weldplace.objective.reference import reference_evaluate
+from weldplace.seams.builtin import curved_panel
+
+M = 16
+
+
+@pytest.fixture(scope="module")
+def case(robot):
+    problem = Problem(robot, curved_panel(spacing=0.04), configuration=AUTO)
+    X = placements(problem, M, seed=3)
+    out = kernel.allocate(M, problem.seam.n, M)
+    kernel.evaluate_batch(np.ascontiguousarray(X), problem._input, out)
+    return out, [reference_evaluate(problem, P) for P in X]
+
+
+def close(a, b):
+    np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-12)
+
+
+def reach(r):
+    return np.all(np.isfinite(r.q), axis=1)
+
+
+CHECKS = {
+    "S_P": lambda v, r: close(v, r.S_P),
+    "n_fail": lambda v, r: v == r.ik_violations + r.jumps,
+    "n_jump": lambda v, r: v == r.jumps,
+    "excess": lambda v, r: close(v, r.excess),
+    "cell_violation": lambda v, r: close(v, r.cell_violation),
+    "min_theta5": lambda v, r: close(np.rad2deg(v), r.min_theta5_deg),
+    "configuration": lambda v, r: v == r.configuration,
+    # equal up to whole turns (at q4 = ±180° either turn is the nearest to 0)
+    "q": lambda v, r: close(wrap_angle(v[reach(r)] - r.q[reach(r)]), 0.0),
+    "indices": lambda v, r: close(v[reach(r)], r.indices[reach(r)]),
+    "code": lambda v, r: np.testing.assert_array_equal(v, r.reason),
+    "joint": lambda v, r: np.testing.assert_array_equal(v, r.reason_joint),
+    "amount": lambda v, r: close(v, r.reason_amount),
+}
+
+
+def test_every_field_has_a_check():
+    assert set(CHECKS) == set(kernel.KernelOutput._fields)
+    assert kernel.INDEX_ROWS == ("L_e", "L_a2", "L_a3", "S", "theta5")
+
+
+@pytest.mark.parametrize("field", kernel.KernelOutput._fields)
+def test_field_matches_reference(case, field):
+    out, refs = case
+    values = getattr(out, field)
+    for i, ref in enumerate(refs):
+        ok = CHECKS[field](values[i], ref)
+        assert ok is None or ok, (field, i)
+
+
+def test_pack_names_every_input(robot):
+    problem = Problem(robot, curved_panel(spacing=0.04))
+    inp = problem._input
+    assert inp.seam.shape == (12, problem.seam.n)
+    assert inp.L3 == pytest.approx(np.hypot(robot.a[3], robot.d[3]))
+    np.testing.assert_array_equal(inp.inv_k, 1.0 / robot.stiffness)
+    assert inp.cell_on and inp.has_box
