@@ -34,7 +34,7 @@ from __future__ import annotations
 import numpy as np
 
 from weldplace.errors import InputError
-from weldplace.optimize.base import Objective
+from weldplace.optimize.base import Objective, State
 from weldplace.optimize.pso import PSO, Swarm
 
 
@@ -68,34 +68,38 @@ class DDPSO(PSO):
         self.n_min = n_min
         self.stall_tol = stall_tol
 
-    def _run(self, obj: Objective, rng: np.random.Generator) -> int:
-        state = DualSwarmState(self, obj, rng)
-        nit = 0
-        while True:
-            state.iterate()
-            nit += 1
+    def start(self, obj: Objective, rng: np.random.Generator) -> DualSwarmState:
+        return DualSwarmState(self, obj, rng)
 
 
-class DualSwarmState:
-    """The bookkeeping of one DDPSO run, one `iterate` per iteration (tested step by step)."""
+class DualSwarmState(State):
+    """The bookkeeping of one DDPSO run: each batch is both swarms, moved (tested step by
+    step). The first batch is the initial exploiter, evaluated where it starts."""
 
     def __init__(self, opt: DDPSO, obj: Objective, rng: np.random.Generator):
-        self.opt, self.obj, self.rng = opt, obj, rng
+        super().__init__(obj, rng)
+        self.opt = opt
         self.exploit = Swarm(obj.uniform(rng, opt.n_particles))
         self.explore = Swarm(np.empty((0, obj.dim)))
         self.explore_size = 0  # ΔN·k of the current explorer (0 = inactive)
         self.stall_exploit = 0
         self.stall_explore = 0
         self.events: list[tuple[int, str]] = []
-        self._evaluate(first=True)
+        self._started = False
 
     @property
     def total(self) -> int:
         return self.exploit.size + self.explore.size
 
-    def _evaluate(self, first: bool = False) -> tuple[bool, bool]:
-        X = np.concatenate([self.exploit.X, self.explore.X])
-        f = self.obj(X)
+    def ask(self) -> np.ndarray:
+        if self._started:
+            o = self.opt
+            lo, hi = self.obj.lo, self.obj.hi
+            self.exploit.move(self.rng, lo, hi, o.w, o.c1, o.c2, o.vmax_frac)
+            self.explore.move(self.rng, lo, hi, o.w, o.c1, o.c2, o.vmax_frac)
+        return np.concatenate([self.exploit.X, self.explore.X])
+
+    def tell(self, X: np.ndarray, f: np.ndarray) -> None:
         k = self.exploit.size
         tol = self.opt.stall_tol
         up1 = self.exploit.tell(f[:k], tol)
@@ -105,7 +109,10 @@ class DualSwarmState:
         h.log("explore_best", self.explore.best_f)
         h.log("exploit_size", self.exploit.size)
         h.log("explore_size", self.explore.size)
-        return up1, up2
+        if self._started:
+            self._update(up1, up2)
+            self.nit += 1
+        self._started = True
 
     def _fresh_explorer(self, size: int) -> None:
         """Explorer with ``size`` uniform particles; the exploiter gives up particles to
@@ -118,12 +125,9 @@ class DualSwarmState:
         self.explore_size = size
         self.stall_explore = 0
 
-    def iterate(self) -> None:
+    def _update(self, up1: bool, up2: bool) -> None:
+        """Stagnation counters and the swarms' roles after one iteration (Figure 12)."""
         o = self.opt
-        lo, hi = self.obj.lo, self.obj.hi
-        self.exploit.move(self.rng, lo, hi, o.w, o.c1, o.c2, o.vmax_frac)
-        self.explore.move(self.rng, lo, hi, o.w, o.c1, o.c2, o.vmax_frac)
-        up1, up2 = self._evaluate()
         self.stall_exploit = 0 if up1 else self.stall_exploit + 1
         self.stall_explore = 0 if up2 else self.stall_explore + 1
         n_it = len(self.obj.history.nfev)

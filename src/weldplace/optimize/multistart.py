@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.stats import qmc
 
-from weldplace.optimize.base import BudgetExhausted, Objective, Optimizer
+from weldplace.optimize.base import DONE, Objective, Optimizer, State
 from weldplace.optimize.cmaes_batch import BatchCMA
 
 #: two restarts agree when their best values differ by at most this, relative
@@ -89,56 +89,78 @@ class Multistart(Optimizer):
         self.coarse_points = coarse_points
         self.spread = spread
 
-    def _run(self, obj: Objective, rng: np.random.Generator) -> int:
-        nit = 0
-        for r, sub in enumerate(rng.spawn(self.restarts)):  # independent streams
-            f, its = self._restart(obj, sub, obj.left // (self.restarts - r))
-            nit += its
+    def start(self, obj: Objective, rng: np.random.Generator) -> State:
+        return MultistartState(self, obj, rng)
+
+
+class MultistartState(State):
+    """A multistart run as ask/tell: the procedure of the module text written once, as a
+    generator that yields each batch it needs evaluated (coarse or full) and receives the
+    values; ``ask`` advances it to the next batch, ``tell`` hands the values in.
+
+    ``nit`` counts CMA-ES iterations (coarse and polish, all restarts). Stops `DONE` when
+    every restart has finished; the budget may end it first.
+    """
+
+    def __init__(self, opt: Multistart, obj: Objective, rng: np.random.Generator):
+        super().__init__(obj, rng)
+        self.opt = opt
+        self._steps = self._procedure()
+        self._pending = next(self._steps, None)
+        self._values = None
+
+    def ask(self) -> np.ndarray:
+        self.coarse, U = self._pending
+        return self.obj.from_unit(U)
+
+    def tell(self, X: np.ndarray, f: np.ndarray) -> None:
+        if len(f) < len(X):  # the budget ended mid-batch; the loop stops next
+            return
+        try:
+            self._pending = self._steps.send(f)
+        except StopIteration:
+            self._pending = None
+
+    def stop(self) -> dict:
+        if self._pending is None:
+            return {DONE: f"all {self.opt.restarts} restarts finished"}
+        return {}
+
+    def _procedure(self):
+        obj, opt = self.obj, self.opt
+        for r, sub in enumerate(self.rng.spawn(opt.restarts)):  # independent streams
+            f = yield from self._restart(sub, obj.left // (opt.restarts - r))
             obj.history.log("restart_best", f)
-        return nit
 
-    def _restart(self, obj: Objective, rng: np.random.Generator, budget: int) -> tuple[float, int]:
+    def _restart(self, rng: np.random.Generator, budget: int):
         """One restart within ``budget`` evaluations: a tenth at most for the sample,
-        three quarters in all for the coarse phase, the rest for the polish."""
-        span = obj.hi - obj.lo
-
-        def coarse(U: np.ndarray) -> np.ndarray:
-            return obj.coarse(obj.lo + span * U)
-
-        def full(U: np.ndarray) -> np.ndarray:
-            return obj(obj.lo + span * U)
-
-        lam = self.popsize
-        n_samples = 2 ** int(np.log2(max(min(self.samples, budget // 10), lam)))  # Sobol: 2^m
+        three quarters in all for the coarse phase, the rest for the polish. Yields
+        ``(coarse, U)`` batches of unit-box points, receives their values; returns the
+        restart's best full-seam value."""
+        opt = self.opt
+        lam = opt.popsize
+        n_samples = 2 ** int(np.log2(max(min(opt.samples, budget // 10), lam)))  # Sobol: 2^m
         coarse_cap = max(int(0.75 * budget) - n_samples, lam)
-        n_starts = max(min(self.starts, coarse_cap // (20 * lam)), 1)
-        U = qmc.Sobol(obj.dim, scramble=True, seed=rng).random(n_samples)
-        fU = _checked(coarse, U)
-        es = BatchCMA(pick_distinct(U, fU, n_starts, self.spread), self.sigma0, lam)
-        nit = _run_batch(es, coarse, rng, self.coarse_iters, coarse_cap)
-        ends = pick_distinct(es.best_x, es.best_f, self.polish, 0.2 * self.spread)
-        best = float(np.min(_checked(full, ends)))
+        n_starts = max(min(opt.starts, coarse_cap // (20 * lam)), 1)
+        U = qmc.Sobol(self.obj.dim, scramble=True, seed=rng).random(n_samples)
+        fU = yield True, U
+        es = BatchCMA(pick_distinct(U, fU, n_starts, opt.spread), opt.sigma0, lam)
+        yield from self._run_batch(es, True, rng, opt.coarse_iters, coarse_cap)
+        ends = pick_distinct(es.best_x, es.best_f, opt.polish, 0.2 * opt.spread)
+        best = float(np.min((yield False, ends)))
         polish_cap = budget - n_samples - es.evals - len(ends)
-        es2 = BatchCMA(ends, self.polish_sigma, lam)
-        nit += _run_batch(es2, full, rng, self.polish_iters, polish_cap)
-        return min(best, float(es2.best_f.min())), nit
+        es2 = BatchCMA(ends, opt.polish_sigma, lam)
+        yield from self._run_batch(es2, False, rng, opt.polish_iters, polish_cap)
+        return min(best, float(es2.best_f.min()))
 
-
-def _checked(fn, U: np.ndarray) -> np.ndarray:
-    f = fn(U)
-    if len(f) < len(U):
-        raise BudgetExhausted
-    return f
-
-
-def _run_batch(es: BatchCMA, fn, rng: np.random.Generator, iters: int, cap: int) -> int:
-    """Step the active instances of ``es`` until all stop, ``iters`` iterations pass or the
-    next iteration would take more than ``cap`` evaluations in all."""
-    for _ in range(iters):
-        if not es.active.any() or es.evals + es.active.sum() * es.lam > cap:
-            break
-        X = es.ask(rng)
-        K, lam, d = X.shape
-        f = _checked(fn, X.reshape(K * lam, d)).reshape(K, lam)
-        es.tell(X, f)
-    return es.nit
+    def _run_batch(self, es: BatchCMA, coarse: bool, rng: np.random.Generator, iters, cap):
+        """Step the active instances of ``es`` until all stop, ``iters`` iterations pass or
+        the next iteration would take more than ``cap`` evaluations in all."""
+        for _ in range(iters):
+            if not es.active.any() or es.evals + es.active.sum() * es.lam > cap:
+                break
+            X = es.ask(rng)
+            K, lam, d = X.shape
+            f = yield coarse, X.reshape(K * lam, d)
+            es.tell(X, f.reshape(K, lam))
+            self.nit += 1

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from weldplace.optimize.base import Objective, Optimizer
+from weldplace.optimize.base import Objective, Optimizer, State
 
 
 class Swarm:
@@ -102,14 +102,29 @@ class PSO(Optimizer):
         self.c2 = c2
         self.vmax_frac = vmax_frac
 
-    def _run(self, obj: Objective, rng: np.random.Generator) -> int:
-        swarm = Swarm(obj.uniform(rng, self.n_particles))
-        swarm.tell(obj(swarm.X))
-        nit = 0
-        while True:
-            swarm.move(rng, obj.lo, obj.hi, self.w, self.c1, self.c2, self.vmax_frac)
-            swarm.tell(obj(swarm.X))
-            nit += 1
+    def start(self, obj: Objective, rng: np.random.Generator) -> SwarmState:
+        return SwarmState(self, obj, rng)
+
+
+class SwarmState(State):
+    """One PSO run: the first batch is the initial swarm, each later one a move of it."""
+
+    def __init__(self, opt: PSO, obj: Objective, rng: np.random.Generator):
+        super().__init__(obj, rng)
+        self.opt = opt
+        self.swarm = Swarm(obj.uniform(rng, opt.n_particles))
+        self._started = False
+
+    def ask(self) -> np.ndarray:
+        if self._started:
+            o = self.opt
+            self.swarm.move(self.rng, self.obj.lo, self.obj.hi, o.w, o.c1, o.c2, o.vmax_frac)
+        return self.swarm.X
+
+    def tell(self, X: np.ndarray, f: np.ndarray) -> None:
+        self.swarm.tell(f)
+        self.nit += self._started  # iterations = moves; the initial swarm is not one
+        self._started = True
 
 
 class SPSO2011(PSO):

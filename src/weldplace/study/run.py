@@ -8,33 +8,25 @@ from dataclasses import dataclass
 import numpy as np
 
 from weldplace import __version__
-from weldplace.errors import InputError
 from weldplace.objective.problem import Evaluation, Problem
-from weldplace.optimize import METHODS
+from weldplace.optimize import make as make_optimizer
 from weldplace.optimize.base import OptimizeResult
 from weldplace.optimize.multistart import AGREEMENT_TOL, agreement
-from weldplace.optimize.settings import coerce
 from weldplace.robot.ik import CONFIGURATIONS
 
 DEFAULT_METHOD = "multistart"
 PAPER_BUDGET = 25_000  # N · G_k = 50 × 500
 
 
-def make_optimizer(method: str, settings: dict | None = None):
-    """An optimizer by name with explicit settings; unknown names or keys are errors."""
-    if method not in METHODS:
-        raise InputError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}")
-    settings = coerce(method, settings)
-    try:
-        return METHODS[method](**settings)
-    except TypeError as exc:
-        raise InputError(f"method {method}: {exc}") from None
-
-
 def s_p_of(fitness) -> float | None:
     """S_P of a Deb fitness value: ``−f`` where feasible (f ≤ 0), else None."""
     f = float(fitness)
-    return -f if f <= 0.0 else None
+    return -f if feasible_fitness(f) else None
+
+
+def feasible_fitness(fitness: float) -> bool:
+    """Whether a Deb fitness value (`Evaluation.fitness`) belongs to a feasible placement."""
+    return float(fitness) <= 0.0
 
 
 @dataclass
@@ -81,6 +73,7 @@ class PlacementRun:
             "nfev": int(r.nfev),
             "nit": int(r.nit),
             "message": r.message,
+            "stop": r.stop,
             "agreement": self.agreement,
             "configuration": CONFIGURATIONS[int(ev.configuration[0])],
             "ik_violations": int(ev.ik_violations[0]),
@@ -115,9 +108,10 @@ def optimize_placement(
         seed,
         callback,
         coarse=coarse,
+        feasible=feasible_fitness,
     )
     elapsed = time.perf_counter() - t0
-    return PlacementRun(res, problem.evaluate(res.x), elapsed, opt.settings())
+    return PlacementRun(res, problem.evaluate(res.x), elapsed, res.settings)
 
 
 def rebuild_x(record: dict) -> np.ndarray:
