@@ -71,4 +71,4 @@ def test_pack_names_every_input(robot):
     assert inp.seam.shape == (12, problem.seam.n)
     assert inp.L3 == pytest.approx(np.hypot(robot.a[3], robot.d[3]))
     np.testing.assert_array_equal(inp.inv_k, 1.0 / robot.stiffness)
-    assert inp.cell_on and inp.has_box
+    assert inp.cell_on and inp.has_box and not inp.has_base

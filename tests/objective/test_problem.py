@@ -86,7 +86,7 @@ def test_joint6_followed_through_a_full_turn(robot):
     assert np.all(np.abs(q6) <= 2 * np.pi)
     qlim = robot.qlim.copy()
     qlim[5] = np.deg2rad([-170.0, 170.0])
-    narrow = robot.__class__(
+    narrow = robot.from_mdh(
         robot.name, robot.alpha, robot.a, robot.d, robot.offset, robot.stiffness, qlim, robot.tool
     )
     ev2 = Problem(narrow, circle_seam()).evaluate(P)

@@ -8,6 +8,7 @@ from weldplace.errors import UnsupportedRobotError
 from weldplace.geometry import wrap_angle
 from weldplace.robot.ik import CONFIGURATIONS, configuration_index, ikine_a, wrist_centre
 from weldplace.robot.kinematics import fkine, fkine_all
+from weldplace.robot.model import Robot
 
 
 def _roundtrip_errors(robot, T, sol):
@@ -126,11 +127,10 @@ def test_configuration_index():
     [("alpha", 2, 0.3), ("d", 1, 0.2), ("a", 4, 0.1), ("d", 4, 0.05)],
 )
 def test_unsupported_geometry_raises(robot, field, index, value):
-    arr = np.array(getattr(robot, field))
-    arr[index] = value
-    from dataclasses import replace
-
-    bad = replace(robot, **{field: arr})
+    rows = {k: np.array(getattr(robot, k)) for k in ("alpha", "a", "d", "offset")}
+    rows[field][index] = value
+    bad = Robot.from_mdh(robot.name, **rows, stiffness=robot.stiffness, qlim=robot.qlim,
+                         tool=robot.tool)  # fmt: skip
     with pytest.raises(UnsupportedRobotError, match="spherical wrist"):
         ikine_a(bad, np.eye(4))
 

@@ -71,6 +71,9 @@ class KernelInput(NamedTuple):
     has_box: bool
     radius: float  #: keep-out cylinder radius
     height: float  #: keep-out cylinder height
+    has_base: bool  #: the robot has a base transform (else MDH frame 0 = base frame)
+    base_R: np.ndarray  #: (3, 3) rotation of the base frame in MDH frame 0 (inverse base)
+    base_t: np.ndarray  #: (3,) its translation
 
 
 class KernelOutput(NamedTuple):
@@ -105,6 +108,7 @@ def pack(robot, seam, force, cell, configs, max_step: float) -> KernelInput:
     poses = seam.poses
     rows = np.concatenate([poses[:, :3, :3].reshape(-1, 9).T, poses[:, :3, 3].T], axis=0)
     has_box = seam.fixture is not None
+    inv_base = np.linalg.inv(robot.base)
     return KernelInput(
         seam=np.ascontiguousarray(rows),
         d1=float(robot.d[0]),
@@ -129,6 +133,9 @@ def pack(robot, seam, force, cell, configs, max_step: float) -> KernelInput:
         has_box=has_box,
         radius=float(cell.keepout_radius),
         height=float(cell.keepout_height),
+        has_base=not np.array_equal(robot.base, np.eye(4)),
+        base_R=np.ascontiguousarray(inv_base[:3, :3]),
+        base_t=np.ascontiguousarray(inv_base[:3, 3]),
     )
 
 
@@ -529,6 +536,8 @@ def evaluate_batch(P, inp, out):
             cell_viol[t] = cell_violation(Rw, tw, inp.box, inp.has_box, pts, inp.radius, inp.height)
         else:
             cell_viol[t] = 0.0
+        if inp.has_base:  # the cell is in the base frame, the IK in MDH frame 0
+            Rw, tw = inp.base_R @ Rw, inp.base_R @ tw + inp.base_t
         buf = np.empty((N_ROWS, n))
         code = np.empty(n, dtype=np.int8)
         joint = np.empty(n, dtype=np.int8)

@@ -69,7 +69,15 @@ def configuration_index(name: str) -> int:
 
 
 def check_ik_family(robot: Robot) -> None:
-    """Raise `UnsupportedRobotError` unless the analytic IK solves this robot exactly."""
+    """Raise `UnsupportedRobotError` unless the analytic IK solves this robot exactly: six
+    joints of the MDH form with the family's twists and zero lengths, and a base that
+    keeps joint 1's axis on the base z axis (the cell's keep-out is around it)."""
+    if robot.n_joints != 6 or not robot.has_mdh:
+        raise UnsupportedRobotError(
+            f"robot {robot.name!r} ({robot.source}) is not an ortho-parallel arm with a "
+            "spherical wrist, which the analytic IK needs: it needs six joints whose origins "
+            "have the modified DH form about z"
+        )
     problems = []
     if not np.allclose(robot.alpha, _ALPHA_FAMILY, atol=ANGLE_TOL):
         problems.append(
@@ -86,6 +94,11 @@ def check_ik_family(robot: Robot) -> None:
     ):
         if abs(value) > ANGLE_TOL:
             problems.append(f"{label} = {value} m, need 0")
+    base = robot.base
+    if not (np.allclose(base[:3, 2], [0.0, 0.0, 1.0], atol=ANGLE_TOL) and np.allclose(
+        base[:2, 3], 0.0, atol=ANGLE_TOL
+    )):  # fmt: skip
+        problems.append("the base transform must keep joint 1's axis on the base z axis")
     if robot.a[2] <= 0.0 or np.hypot(robot.a[3], robot.d[3]) <= 0.0:
         problems.append("upper arm a2 and forearm hypot(a3, d4) must be > 0")
     if problems:
@@ -95,9 +108,19 @@ def check_ik_family(robot: Robot) -> None:
         )
 
 
+def in_frame0(robot: Robot, T: np.ndarray) -> np.ndarray:
+    """Poses ``T (..., 4, 4)`` in the robot base frame expressed in MDH frame 0."""
+    T = np.asarray(T, dtype=float)
+    return T if np.array_equal(robot.base, np.eye(4)) else inv_pose(robot.base) @ T
+
+
 def wrist_centre(robot: Robot, T: np.ndarray) -> np.ndarray:
-    """Wrist centre ``(..., 3)`` [m] of TCP poses ``T : (..., 4, 4)``."""
-    T6 = np.asarray(T, dtype=float) @ inv_pose(robot.tool)
+    """Wrist centre ``(..., 3)`` [m] in MDH frame 0 of TCP poses ``T : (..., 4, 4)``."""
+    return _wrist_centre0(robot, in_frame0(robot, T))
+
+
+def _wrist_centre0(robot: Robot, T: np.ndarray) -> np.ndarray:
+    T6 = T @ inv_pose(robot.tool)
     return T6[..., :3, 3] - robot.d[5] * T6[..., :3, 2]
 
 
@@ -117,10 +140,10 @@ def ikine_a(robot: Robot, T: np.ndarray) -> IKSolution:
     Returns an `IKSolution` whose configuration axis follows `CONFIGURATIONS`.
     """
     check_ik_family(robot)
-    T = np.asarray(T, dtype=float)
+    T = in_frame0(robot, T)
     batch = T.shape[:-2]
     R6 = (T @ inv_pose(robot.tool))[..., :3, :3]
-    w = wrist_centre(robot, T)
+    w = _wrist_centre0(robot, T)
     d1, a1, a2, a3, d4 = robot.d[0], robot.a[1], robot.a[2], robot.a[3], robot.d[3]
     L3 = np.hypot(a3, d4)
     psi = np.arctan2(-d4, a3)

@@ -1,14 +1,19 @@
-"""Robot description: modified DH parameters, joint stiffness and limits, tool transform.
+"""Robot description: joints as records, a base and a tool transform, SI units.
 
 A robot is data. It is read from a TOML file (the built-in ``fsw-heavy`` is such a file
-inside the package) and held in SI units and radians.
+inside the package) and held in SI units and radians. Each joint is a record as in URDF:
+the fixed ``origin`` of its frame in the previous one, the ``axis`` it turns about, its
+limits and stiffness, and optionally its link's mass, centre of mass and inertia. The
+modified DH rows (Eq. 1) are derived from the origins; the analytic IK and the kernel use
+them, gated by `robot.ik.check_ik_family`. Files give the MDH rows (the format is
+unchanged; ``mass``, ``com``, ``inertia`` per joint and a ``[base]`` table are optional).
 """
 
 from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
 
@@ -16,14 +21,15 @@ import numpy as np
 
 from weldplace.errors import RobotFileError
 from weldplace.files import read_text
-from weldplace.geometry import homogeneous, rot_abc
+from weldplace.geometry import homogeneous, rot_abc, rotx, rotz
+from weldplace.tolerances import ANGLE_TOL
 
 BUILTIN_ROBOTS = ("fsw-heavy",)
 DEFAULT_ROBOT = "fsw-heavy"
 
 _LENGTH_UNITS = {"mm": 1e-3, "m": 1.0}
-_TOP_KEYS = {"name", "description", "length_unit", "joint", "tool"}
-_JOINT_KEYS = {"alpha", "a", "d", "offset", "stiffness", "limits"}
+_TOP_KEYS = {"name", "description", "length_unit", "joint", "tool", "base"}
+_JOINT_KEYS = {"alpha", "a", "d", "offset", "stiffness", "limits", "mass", "com", "inertia"}
 _JOINT_REQUIRED = {"alpha", "a", "d", "stiffness", "limits"}
 _TOOL_KEYS = {"translation", "rotation"}
 #: Joint stiffness a file may declare [N·m/rad]: beyond it L_e under- or overflows.
@@ -32,60 +38,175 @@ STIFFNESS_RANGE = (1e2, 1e12)
 MAX_LENGTH_M = 100.0
 #: Joint limits beyond two turns either way mean a unit mistake [°].
 MAX_LIMIT_DEG = 720.0
+Z_AXIS = (0.0, 0.0, 1.0)
+
+
+def _frozen(value, shape=None) -> np.ndarray | None:
+    if value is None:
+        return None
+    arr = np.array(value, dtype=float)
+    if shape is not None and arr.shape != shape:
+        raise ValueError(f"expected shape {shape}, got {arr.shape}")
+    arr.setflags(write=False)
+    return arr
+
+
+def mdh_origin(alpha: float, a: float, d: float, offset: float) -> np.ndarray:
+    """The fixed part of an MDH link transform (Eq. 1): ``Rx(alpha)·Tx(a)·Rz(offset)·Tz(d)``;
+    the joint then turns about its z axis (``Rz(theta)`` commutes with ``Tz(d)``)."""
+    T = np.eye(4)
+    T[:3, :3] = rotx(alpha) @ rotz(offset)
+    T[:3, 3] = rotx(alpha) @ np.array([a, 0.0, 0.0]) + T[:3, :3] @ np.array([0.0, 0.0, d])
+    return T
+
+
+@dataclass(frozen=True, eq=False)
+class Joint:
+    """One revolute joint and the link it moves (URDF-like), SI units.
+
+    Attributes
+    ----------
+    origin : (4, 4)
+        Pose of the joint frame in the previous frame at zero joint angle [m].
+    limits : (2,) [rad]
+        Lower and upper joint limit.
+    stiffness : float [N·m/rad]
+        Joint stiffness ``K_theta`` (Eq. 4).
+    axis : (3,)
+        Unit axis the joint turns about, in its own frame (MDH: z).
+    mass : float [kg], optional
+    com : (3,) [m], optional
+        The link's centre of mass in the joint frame.
+    inertia : (3, 3) [kg·m²], optional
+        The link's inertia about its centre of mass, in the joint frame.
+    """
+
+    origin: np.ndarray
+    limits: np.ndarray
+    stiffness: float
+    axis: np.ndarray = Z_AXIS
+    mass: float | None = None
+    com: np.ndarray | None = None
+    inertia: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "origin", _frozen(self.origin, (4, 4)))
+        object.__setattr__(self, "limits", _frozen(self.limits, (2,)))
+        object.__setattr__(self, "axis", _frozen(self.axis, (3,)))
+        object.__setattr__(self, "com", _frozen(self.com, (3,)))
+        object.__setattr__(self, "inertia", _frozen(self.inertia, (3, 3)))
+        object.__setattr__(self, "stiffness", float(self.stiffness))
+        if self.mass is not None:
+            object.__setattr__(self, "mass", float(self.mass))
+
+    @classmethod
+    def from_mdh(cls, alpha, a, d, offset, stiffness, limits, **inertial) -> Joint:
+        """A joint from its MDH row (Eq. 1) [rad, m], stiffness and limits [rad]."""
+        return cls(mdh_origin(alpha, a, d, offset), limits, stiffness, **inertial)
+
+    @property
+    def has_inertia(self) -> bool:
+        return self.mass is not None
+
+    def mdh(self) -> tuple[float, float, float, float] | None:
+        """``(alpha, a, d, offset)`` [rad, m] if the origin and axis have the MDH form
+        ``Rx(alpha)·Tx(a)·Rz(offset)·Tz(d)`` about z, else None."""
+        if not np.allclose(self.axis, Z_AXIS, atol=ANGLE_TOL, rtol=0):
+            return None
+        R, p = self.origin[:3, :3], self.origin[:3, 3]
+        alpha = math.atan2(-R[1, 2], R[2, 2])
+        offset = math.atan2(-R[0, 1], R[0, 0])
+        ca, sa = math.cos(alpha), math.sin(alpha)
+        a, d = float(p[0]), float(-sa * p[1] + ca * p[2])
+        back = mdh_origin(alpha, a, d, offset)
+        scale = max(1.0, float(np.abs(p).max()))
+        if not np.allclose(back, self.origin, rtol=0, atol=ANGLE_TOL * scale):
+            return None
+        return alpha, a, d, offset
 
 
 @dataclass(frozen=True, eq=False)
 class Robot:
-    """A six-joint revolute serial robot in modified DH form (Eq. 1), SI units.
+    """A serial robot of revolute joints (`Joint` records), a base and a tool, SI units.
 
     Attributes
     ----------
     name : str
-    alpha, a : (6,) [rad], [m]
-        Twist ``alpha_{i-1}`` and length ``a_{i-1}`` of the link before joint i.
-    d, offset : (6,) [m], [rad]
-        Link offset and joint-angle offset of joint i (``theta_i = q_i + offset_i``).
-    stiffness : (6,) [N·m/rad]
-        Joint stiffness ``K_theta`` (Eq. 4).
-    qlim : (6, 2) [rad]
-        Lower and upper joint limits.
+    joints : tuple of `Joint`
+        From the base outwards.
     tool : (4, 4)
-        Tool (TCP) pose in frame 6 [m].
+        Tool (TCP) pose in the last joint frame [m].
+    base : (4, 4)
+        Pose of the first joint's reference frame (MDH frame 0) in the robot base frame
+        (on the floor, SPEC §1) [m]; identity by default.
     source : str
         Where the description came from (file path or built-in name).
+
+    The MDH view used by the analytic IK, the kernel and the Jacobian: ``alpha, a, d,
+    offset : (6,)`` [rad, m], derived from the joints (`Joint.mdh`); ``stiffness (6,)``
+    [N·m/rad] and ``qlim (6, 2)`` [rad].
     """
 
     name: str
-    alpha: np.ndarray
-    a: np.ndarray
-    d: np.ndarray
-    offset: np.ndarray
-    stiffness: np.ndarray
-    qlim: np.ndarray
+    joints: tuple[Joint, ...]
     tool: np.ndarray
+    base: np.ndarray = field(default_factory=lambda: np.eye(4))
     source: str = ""
-    description: str = field(default="")
+    description: str = ""
 
     def __post_init__(self) -> None:
-        for name in ("alpha", "a", "d", "offset", "stiffness", "qlim", "tool"):
-            arr = np.array(getattr(self, name), dtype=float)
-            arr.setflags(write=False)
-            object.__setattr__(self, name, arr)
+        object.__setattr__(self, "joints", tuple(self.joints))
+        object.__setattr__(self, "tool", _frozen(self.tool, (4, 4)))
+        object.__setattr__(self, "base", _frozen(self.base, (4, 4)))
+        rows = [j.mdh() for j in self.joints]
+        mdh = None if any(r is None for r in rows) else _frozen(rows)
+        object.__setattr__(self, "_mdh", mdh)
+        object.__setattr__(self, "stiffness", _frozen([j.stiffness for j in self.joints]))
+        object.__setattr__(self, "qlim", _frozen([j.limits for j in self.joints]))
+
+    @classmethod
+    def from_mdh(cls, name, alpha, a, d, offset, stiffness, qlim, tool, base=None, **kw) -> Robot:
+        """A robot from MDH rows ``(6,)`` each [rad, m], stiffness and limits ``(6, 2)``."""
+        joints = tuple(
+            Joint.from_mdh(*row[:5], row[5])
+            for row in zip(alpha, a, d, offset, stiffness, np.asarray(qlim), strict=True)
+        )
+        return cls(name, joints, tool, np.eye(4) if base is None else base, **kw)
+
+    @property
+    def n_joints(self) -> int:
+        return len(self.joints)
+
+    @property
+    def has_mdh(self) -> bool:
+        """Whether every joint has the MDH form (see `Joint.mdh`)."""
+        return self._mdh is not None
+
+    def _mdh_column(self, k: int) -> np.ndarray:
+        if self._mdh is None:
+            from weldplace.errors import UnsupportedRobotError
+
+            raise UnsupportedRobotError(
+                f"robot {self.name!r} ({self.source}): a joint origin is not of the modified "
+                "DH form Rx(alpha)·Tx(a)·Rz(offset)·Tz(d) about z"
+            )
+        return self._mdh[:, k]
+
+    alpha = property(lambda self: self._mdh_column(0), doc="(6,) twists alpha_{i-1} [rad]")
+    a = property(lambda self: self._mdh_column(1), doc="(6,) lengths a_{i-1} [m]")
+    d = property(lambda self: self._mdh_column(2), doc="(6,) link offsets d_i [m]")
+    offset = property(lambda self: self._mdh_column(3), doc="(6,) joint-angle offsets [rad]")
+
+    @property
+    def has_inertia(self) -> bool:
+        return all(j.has_inertia for j in self.joints)
 
     def with_stiffness(self, stiffness: np.ndarray) -> Robot:
         """A copy of this robot with other joint stiffnesses [N·m/rad]."""
-        return Robot(
-            self.name,
-            self.alpha,
-            self.a,
-            self.d,
-            self.offset,
-            np.asarray(stiffness),
-            self.qlim,
-            self.tool,
-            self.source,
-            self.description,
+        joints = tuple(
+            replace(j, stiffness=float(k)) for j, k in zip(self.joints, stiffness, strict=True)
         )
+        return replace(self, joints=joints)
 
     def fkine(self, q: np.ndarray) -> np.ndarray:
         """TCP pose ``(..., 4, 4)`` for joint angles ``q : (..., 6)`` [rad] (Eq. 2)."""
@@ -158,6 +279,7 @@ def parse_robot(text: str, source: str = "<string>") -> Robot:
 
     cols = {k: [] for k in ("alpha", "a", "d", "offset", "stiffness")}
     qlim = []
+    inertial = []
     for i, joint in enumerate(joints, start=1):
         where = f"joint {i}"
         unknown = set(joint) - _JOINT_KEYS
@@ -192,31 +314,76 @@ def parse_robot(text: str, source: str = "<string>") -> Robot:
         if max(abs(lo), abs(hi)) > MAX_LIMIT_DEG:
             raise fail(f"{where}.limits", f"must lie within ±{MAX_LIMIT_DEG:g}°, got [{lo}, {hi}]")
         qlim.append((lo, hi))
+        inertial.append(_inertial(joint, scale, fail, where))
 
-    tool = doc.get("tool", {})
-    if not isinstance(tool, dict):
-        raise fail("tool", "must be a table with translation and rotation")
-    unknown = set(tool) - _TOOL_KEYS
-    if unknown:
-        raise fail(f"tool.{sorted(unknown)[0]}", f"unknown key (allowed: {sorted(_TOOL_KEYS)})")
-    trans = _vector3(tool.get("translation", [0.0, 0.0, 0.0]), fail, "tool.translation")
-    if max(abs(v) for v in trans) * scale > MAX_LENGTH_M:
-        raise fail("tool.translation", f"longer than {MAX_LENGTH_M:g} m: check length_unit")
-    rot = _vector3(tool.get("rotation", [0.0, 0.0, 0.0]), fail, "tool.rotation")
-
+    tool = _pose(doc, "tool", scale, fail)
+    base = _pose(doc, "base", scale, fail)
     deg = math.pi / 180.0
+    joints = tuple(
+        Joint.from_mdh(al * deg, a * scale, d * scale, off * deg, k, np.array(lim) * deg, **inr)
+        for al, a, d, off, k, lim, inr in zip(
+            cols["alpha"], cols["a"], cols["d"], cols["offset"], cols["stiffness"], qlim,
+            inertial, strict=True,
+        )
+    )  # fmt: skip
     return Robot(
         name=name,
-        alpha=np.array(cols["alpha"]) * deg,
-        a=np.array(cols["a"]) * scale,
-        d=np.array(cols["d"]) * scale,
-        offset=np.array(cols["offset"]) * deg,
-        stiffness=np.array(cols["stiffness"]),
-        qlim=np.array(qlim) * deg,
-        tool=homogeneous(rot_abc(np.array(rot) * deg), np.array(trans) * scale),
+        joints=joints,
+        tool=tool,
+        base=base,
         source=source,
         description=str(doc.get("description", "")),
     )
+
+
+def _pose(doc: dict, key: str, scale: float, fail) -> np.ndarray:
+    """The ``[tool]`` or ``[base]`` table: translation (length unit) and A-B-C rotation (°)."""
+    table = doc.get(key, {})
+    if not isinstance(table, dict):
+        raise fail(key, "must be a table with translation and rotation")
+    unknown = set(table) - _TOOL_KEYS
+    if unknown:
+        raise fail(f"{key}.{sorted(unknown)[0]}", f"unknown key (allowed: {sorted(_TOOL_KEYS)})")
+    trans = _vector3(table.get("translation", [0.0, 0.0, 0.0]), fail, f"{key}.translation")
+    if max(abs(v) for v in trans) * scale > MAX_LENGTH_M:
+        raise fail(f"{key}.translation", f"longer than {MAX_LENGTH_M:g} m: check length_unit")
+    rot = _vector3(table.get("rotation", [0.0, 0.0, 0.0]), fail, f"{key}.rotation")
+    return homogeneous(rot_abc(np.array(rot) * (math.pi / 180.0)), np.array(trans) * scale)
+
+
+def _inertial(joint: dict, scale: float, fail, where: str) -> dict:
+    """Optional ``mass`` [kg], ``com`` [length unit] and ``inertia`` ``[ixx, iyy, izz, ixy,
+    ixz, iyz]`` [kg·m²] about the centre of mass, in the joint frame."""
+    out = {}
+    if "mass" not in joint:
+        for key in ("com", "inertia"):
+            if key in joint:
+                raise fail(f"{where}.{key}", "needs mass (kg) in the same joint")
+        return out
+    mass = _number(joint["mass"], fail, f"{where}.mass")
+    if not mass > 0.0:
+        raise fail(f"{where}.mass", f"must be > 0 kg, got {mass}")
+    out["mass"] = mass
+    if "com" in joint:
+        out["com"] = np.array(_vector3(joint["com"], fail, f"{where}.com")) * scale
+    if "inertia" in joint:
+        v = joint["inertia"]
+        if not isinstance(v, list) or len(v) != 6:
+            raise fail(f"{where}.inertia", "must be [ixx, iyy, izz, ixy, ixz, iyz] in kg·m²")
+        ixx, iyy, izz, ixy, ixz, iyz = (
+            _number(x, fail, f"{where}.inertia[{k}]") for k, x in enumerate(v)
+        )
+        inertia = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+        p = np.linalg.eigvalsh(inertia)
+        tol = 1e-9 * max(1.0, float(np.abs(p).max()))
+        if p.min() < -tol or p[0] + p[1] < p[2] - tol:
+            raise fail(
+                f"{where}.inertia",
+                f"not a physical inertia (principal moments {np.round(p, 9).tolist()} kg·m² "
+                "must be ≥ 0 and satisfy the triangle inequality)",
+            )
+        out["inertia"] = inertia
+    return out
 
 
 def _number(value, fail, where: str) -> float:
