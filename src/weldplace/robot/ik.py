@@ -26,6 +26,7 @@ import numpy as np
 from weldplace.errors import UnsupportedRobotError
 from weldplace.geometry import inv_pose, rotx, rotz, wrap_angle
 from weldplace.robot.model import Robot
+from weldplace.tolerances import ANGLE_TOL, REACH_TOL, SINGULAR_TOL
 
 SHOULDERS = ("front", "back")
 ELBOWS = ("up", "down")
@@ -35,8 +36,6 @@ CONFIGURATIONS = tuple(f"{s}/{e}/{w}" for s in SHOULDERS for e in ELBOWS for w i
 DEFAULT_CONFIGURATION = "front/up/noflip"
 
 _ALPHA_FAMILY = np.deg2rad([0.0, 90.0, 0.0, 90.0, -90.0, 90.0])
-_TOL = 1e-9
-_SINGULAR = 1e-12
 
 
 @dataclass(frozen=True)
@@ -70,9 +69,17 @@ def configuration_index(name: str) -> int:
 
 
 def check_ik_family(robot: Robot) -> None:
-    """Raise `UnsupportedRobotError` unless the analytic IK solves this robot exactly."""
+    """Raise `UnsupportedRobotError` unless the analytic IK solves this robot exactly: six
+    joints of the MDH form with the family's twists and zero lengths, and a base that
+    keeps joint 1's axis on the base z axis (the cell's keep-out is around it)."""
+    if robot.n_joints != 6 or not robot.has_mdh:
+        raise UnsupportedRobotError(
+            f"robot {robot.name!r} ({robot.source}) is not an ortho-parallel arm with a "
+            "spherical wrist, which the analytic IK needs: it needs six joints whose origins "
+            "have the modified DH form about z"
+        )
     problems = []
-    if not np.allclose(robot.alpha, _ALPHA_FAMILY, atol=_TOL):
+    if not np.allclose(robot.alpha, _ALPHA_FAMILY, atol=ANGLE_TOL):
         problems.append(
             f"twists alpha = {np.round(np.rad2deg(robot.alpha), 6).tolist()}°, "
             "need (0, 90, 0, 90, -90, 90)°"
@@ -85,8 +92,13 @@ def check_ik_family(robot: Robot) -> None:
         ("d of joint 3", robot.d[2]),
         ("d of joint 5", robot.d[4]),
     ):
-        if abs(value) > _TOL:
+        if abs(value) > ANGLE_TOL:
             problems.append(f"{label} = {value} m, need 0")
+    base = robot.base
+    if not (np.allclose(base[:3, 2], [0.0, 0.0, 1.0], atol=ANGLE_TOL) and np.allclose(
+        base[:2, 3], 0.0, atol=ANGLE_TOL
+    )):  # fmt: skip
+        problems.append("the base transform must keep joint 1's axis on the base z axis")
     if robot.a[2] <= 0.0 or np.hypot(robot.a[3], robot.d[3]) <= 0.0:
         problems.append("upper arm a2 and forearm hypot(a3, d4) must be > 0")
     if problems:
@@ -96,15 +108,25 @@ def check_ik_family(robot: Robot) -> None:
         )
 
 
+def in_frame0(robot: Robot, T: np.ndarray) -> np.ndarray:
+    """Poses ``T (..., 4, 4)`` in the robot base frame expressed in MDH frame 0."""
+    T = np.asarray(T, dtype=float)
+    return T if np.array_equal(robot.base, np.eye(4)) else inv_pose(robot.base) @ T
+
+
 def wrist_centre(robot: Robot, T: np.ndarray) -> np.ndarray:
-    """Wrist centre ``(..., 3)`` [m] of TCP poses ``T : (..., 4, 4)``."""
-    T6 = np.asarray(T, dtype=float) @ inv_pose(robot.tool)
+    """Wrist centre ``(..., 3)`` [m] in MDH frame 0 of TCP poses ``T : (..., 4, 4)``."""
+    return _wrist_centre0(robot, in_frame0(robot, T))
+
+
+def _wrist_centre0(robot: Robot, T: np.ndarray) -> np.ndarray:
+    T6 = T @ inv_pose(robot.tool)
     return T6[..., :3, 3] - robot.d[5] * T6[..., :3, 2]
 
 
 def within_limits(q: np.ndarray, qlim: np.ndarray) -> np.ndarray:
     """True where every joint of ``q : (..., 6)``, or ``q ± 2π``, lies inside ``qlim``."""
-    lo, hi = qlim[:, 0] - _TOL, qlim[:, 1] + _TOL
+    lo, hi = qlim[:, 0] - ANGLE_TOL, qlim[:, 1] + ANGLE_TOL
     ok = np.zeros(q.shape, dtype=bool)
     for k in (-1.0, 0.0, 1.0):
         qk = q + 2.0 * np.pi * k
@@ -118,10 +140,10 @@ def ikine_a(robot: Robot, T: np.ndarray) -> IKSolution:
     Returns an `IKSolution` whose configuration axis follows `CONFIGURATIONS`.
     """
     check_ik_family(robot)
-    T = np.asarray(T, dtype=float)
+    T = in_frame0(robot, T)
     batch = T.shape[:-2]
     R6 = (T @ inv_pose(robot.tool))[..., :3, :3]
-    w = wrist_centre(robot, T)
+    w = _wrist_centre0(robot, T)
     d1, a1, a2, a3, d4 = robot.d[0], robot.a[1], robot.a[2], robot.a[3], robot.d[3]
     L3 = np.hypot(a3, d4)
     psi = np.arctan2(-d4, a3)
@@ -134,7 +156,7 @@ def ikine_a(robot: Robot, T: np.ndarray) -> IKSolution:
         r = np.cos(th1) * w[..., 0] + np.sin(th1) * w[..., 1]
         dr, dh = r - a1, w[..., 2] - d1
         cb = (dr**2 + dh**2 - a2**2 - L3**2) / (2.0 * a2 * L3)
-        ok = np.abs(cb) <= 1.0 + _TOL
+        ok = np.abs(cb) <= 1.0 + REACH_TOL
         acb = np.arccos(np.clip(cb, -1.0, 1.0))
         for e in range(2):
             beta = -acb if e == 0 else acb  # "up": beta <= 0 (SPEC §2)
@@ -159,7 +181,7 @@ def _zyz(M: np.ndarray):
     """
     sb = np.hypot(M[..., 0, 2], M[..., 1, 2])
     b = np.arctan2(sb, M[..., 2, 2])
-    a = np.where(sb < _SINGULAR, 0.0, np.arctan2(M[..., 1, 2], M[..., 0, 2]))
+    a = np.where(sb < SINGULAR_TOL, 0.0, np.arctan2(M[..., 1, 2], M[..., 0, 2]))
     ca, sa = np.cos(a), np.sin(a)
     c = np.arctan2(ca * M[..., 1, 0] - sa * M[..., 0, 0], ca * M[..., 1, 1] - sa * M[..., 0, 1])
     return (a, b, c), (a + np.pi, -b, c + np.pi)
