@@ -96,15 +96,17 @@ def write_docs(table: dict) -> None:
         "`src/weldplace/objective/data/best_known.json`, which studies use as the value to",
         "reach and `tests/objective/test_best_known.py` re-checks.",
         "",
-        "| seam | points | best S_P | x [m] | z [m] | A [°] | B [°] | C [°] | found by |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| seam | points | best S_P | x [m] | z [m] | A [°] | B [°] | C [°] | found by | command |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for name, e in table.items():
         x = e["placement"]
+        sets = "".join(f", {k} = {v}" for k, v in e["settings"].items())
         n = case_problem(name).n_points
         lines.append(
             f"| {name} | {n} | {e['S_P']:.3f} | {x[0]:.4f} | {x[2]:.4f} | {x[3]:.2f} | "
-            f"{x[4]:.2f} | {x[5]:.2f} | `{e['command']}` |"
+            f"{x[4]:.2f} | {x[5]:.2f} | {e['method']}, seed {e['seed']}, "
+            f"{e['budget']:,} evaluations{sets} | `{e['command']}` |"
         )
     out = Path(__file__).resolve().parents[1] / "docs" / "best-known.md"
     out.write_text("\n".join(lines) + "\n")
