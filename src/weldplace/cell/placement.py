@@ -12,6 +12,16 @@ from weldplace.geometry import pose_xyzabc
 
 VARIABLES = ("x", "y", "z", "A", "B", "C")
 UNITS = ("m", "m", "m", "°", "°", "°")
+#: Largest |value| of each placement variable (m, m, m, °, °, °): beyond, a unit mistake
+#: and an overflow of the cell intrusion.
+LIMITS = (1e3, 1e3, 1e3, 1e4, 1e4, 1e4)
+
+
+def check_placement(P, where: str = "placement") -> None:
+    """Refuse a placement vector (or bounds) that is not finite or lies beyond `LIMITS`."""
+    for name, v, lim, unit in zip(VARIABLES, np.asarray(P, float), LIMITS, UNITS, strict=True):
+        if not (math.isfinite(v) and abs(v) <= lim):
+            raise InputError(f"{where}: {name} = {v:g} {unit} is not within ±{lim:g} {unit}")
 
 
 def placement_pose(P: np.ndarray) -> np.ndarray:
@@ -39,6 +49,8 @@ class Bounds:
                 raise InputError(f"bounds of {name}: must be finite, got [{a}, {b}]")
             if a > b:
                 raise InputError(f"bounds of {name}: lower {a} is above upper {b}")
+        check_placement(lo, "bounds (lower)")
+        check_placement(hi, "bounds (upper)")
         object.__setattr__(self, "lower", tuple(float(v) for v in lo))
         object.__setattr__(self, "upper", tuple(float(v) for v in hi))
 

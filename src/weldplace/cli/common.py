@@ -100,13 +100,24 @@ def force_options(f):
     return f
 
 
+#: Welding force magnitudes the indices are computed for without under- or overflow [N].
+FORCE_RANGE = (1e-3, 1e9)
+
+
 def make_force(F_d: float, F_r: float, F_l: float) -> WeldForce:
     values = {"--fd": F_d, "--fr": F_r, "--fl": F_l}
     for name, v in values.items():
         if not math.isfinite(v):
             raise click.BadParameter(f"must be finite, got {v}", param_hint=name)
-    if math.hypot(F_d, F_r, F_l) == 0.0:
+    norm = math.hypot(F_d, F_r, F_l)
+    if norm == 0.0:
         raise click.BadParameter("the welding force must not be zero", param_hint="--fd/--fr/--fl")
+    if not FORCE_RANGE[0] <= norm <= FORCE_RANGE[1]:
+        raise click.BadParameter(
+            f"|F| = {norm:g} N lies outside [{FORCE_RANGE[0]:g}, {FORCE_RANGE[1]:g}] N "
+            "(FSW forces: about 1e3 to 1e5 N)",
+            param_hint="--fd/--fr/--fl",
+        )
     return WeldForce(F_d=F_d, F_r=F_r, F_l=F_l)
 
 

@@ -8,7 +8,7 @@ import click
 import numpy as np
 
 from weldplace.cli.common import (
-    FINITE,
+    Finite,
     config_option,
     emit_json,
     force_options,
@@ -33,7 +33,7 @@ from weldplace.stability.indices import PAPER_FORCE
 @click.command(short_help="S for feeds ±x, ±y at one TCP (the paper's Section 3.3).")
 @click.option(
     "--tcp",
-    type=FINITE,
+    type=Finite(-1e3, 1e3),
     nargs=3,
     default=PAPER_TCP,
     show_default=True,

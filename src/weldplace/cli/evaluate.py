@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from weldplace.cell.placement import UNITS, VARIABLES
+from weldplace.cell.placement import UNITS, VARIABLES, check_placement
 from weldplace.cli.common import (
     FINITE,
     check_writable,
@@ -51,6 +51,7 @@ def evaluate(placement, points_file, as_json, **case):
     """
     if not all(math.isfinite(v) for v in placement):
         raise click.BadParameter("must be finite numbers", param_hint="--placement")
+    check_placement(placement, "--placement")
     spec = spec_from_options(case)
     problem = spec.build()
     P = np.array(placement)

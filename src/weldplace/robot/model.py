@@ -146,10 +146,9 @@ def parse_robot(text: str, source: str = "<string>") -> Robot:
     if not isinstance(name, str) or not name:
         raise fail("name", "missing or not a string")
     unit = doc.get("length_unit", "mm")
-    unit = unit.strip().lower() if isinstance(unit, str) else unit
-    if unit not in _LENGTH_UNITS:
+    if not isinstance(unit, str) or unit.strip().lower() not in _LENGTH_UNITS:
         raise fail("length_unit", f"{unit!r} is not one of {sorted(_LENGTH_UNITS)}")
-    scale = _LENGTH_UNITS[unit]
+    scale = _LENGTH_UNITS[unit.strip().lower()]
 
     joints = doc.get("joint")
     if not isinstance(joints, list) or len(joints) != 6:

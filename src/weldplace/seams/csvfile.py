@@ -87,6 +87,11 @@ def load_seam_csv(
             ) from None
         if np.any(np.abs(values[:3]) * scale > 1e3):  # NaN is make_seam's to name
             raise SeamError(f"{path}: line {n}: a position beyond 1 km: {text!r}", "check the unit")
+        if np.any(np.abs(values[3:]) > 1e6):  # directions: |v|² would overflow
+            raise SeamError(
+                f"{path}: line {n}: a normal or tangent component beyond 1e6: {text!r}",
+                "give directions of about unit length",
+            )
         rows.append(values)
         labels.append(f"{path}: line {n}")
     if len(rows) < 2:

@@ -79,11 +79,13 @@ def force_arm(z: np.ndarray, o: np.ndarray, p: np.ndarray, F_b: np.ndarray) -> n
     """Lever arm [m] of ``F_b`` about a joint axis (Eq. 15).
 
     ``|z · ((p − o) × F)| / sqrt(|F|² − (z·F)²)`` with ``z, o`` the joint axis and origin
-    and ``p`` the TCP, all ``(..., 3)`` in the base frame.
+    and ``p`` the TCP, all ``(..., 3)`` in the base frame. A force along the axis has no
+    component to turn about it: its arm is infinite (and S = 0), reported as such.
     """
     moment = np.sum(z * np.cross(p - o, F_b), axis=-1)
     fz = np.sum(z * F_b, axis=-1)
-    return np.abs(moment) / np.sqrt(np.sum(F_b * F_b, axis=-1) - fz**2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.abs(moment) / np.sqrt(np.sum(F_b * F_b, axis=-1) - fz**2)
 
 
 def pose_indices(robot: Robot, q: np.ndarray, force: WeldForce = PAPER_FORCE) -> PoseIndices:

@@ -62,9 +62,11 @@ def _check(data: np.ndarray, source: str, names) -> None:
 
 
 def _rate_from_time(t: np.ndarray, source: str, fs: float | None) -> float:
+    if len(t) < 2:
+        raise VibrationError(f"{source}: {len(t)} sample(s): a recording needs at least 2")
     dt = np.diff(t)
-    if len(t) < 2 or np.any(dt <= 0):
-        i = int(np.argmax(dt <= 0)) + 2 if len(t) >= 2 else 1
+    if np.any(dt <= 0):
+        i = int(np.argmax(dt <= 0)) + 2
         raise VibrationError(f"{source}: the time column is not increasing (at sample {i})")
     rate = 1.0 / float(np.median(dt))
     if np.max(np.abs(dt - 1.0 / rate)) > 0.01 / rate:
