@@ -29,11 +29,11 @@ PLACEMENT = ["--placement", "1.54", "0", "0.5645", "-0.47", "-35.67", "-18.2"]
 ROBOT = (resources.files("weldplace.robot") / "data" / "fsw-heavy.toml").read_text("utf-8")
 
 
-def profile(name: str):
+def profile(name: str, examples: int | None = None):
     """Hypothesis settings of a profile: the short one is derandomised (the same cases in
     every run of CI), the long one explores."""
     return settings(
-        max_examples=EXAMPLES[name],
+        max_examples=examples or EXAMPLES[name],
         deadline=None,
         derandomize=name == "short",
         database=None,
@@ -343,3 +343,94 @@ def _make(name: str, prof: str):
 for _name in CASES:
     for _prof in EXAMPLES:
         globals()[f"test_fuzz_{_name}_{_prof}"] = _make(_name, _prof)
+
+
+# --- damaged study and run folders ------------------------------------------------------
+
+STUDY = ["study", "--methods", "random", "--runs", "2", "--budget", "60", "--spacing", "80"]
+
+
+@pytest.fixture(scope="module")
+def folders(tmp_path_factory):
+    """A finished study and a finished run, to be copied and damaged."""
+    root = tmp_path_factory.mktemp("pristine")
+    res = CliRunner().invoke(cli, [*STUDY, "--out", str(root / "study"), "--json"])
+    assert res.exit_code == 0, res.output
+    res = CliRunner().invoke(
+        cli, ["optimize", "--budget", "60", "--spacing", "80", "--out", str(root / "run")]
+    )
+    assert res.exit_code == 0, res.output
+    return root
+
+
+@st.composite
+def damage(draw) -> tuple:
+    """Which file of the folder to spoil, and how: truncate, garble bytes, empty, delete,
+    or replace by other valid JSON."""
+    kind = draw(st.sampled_from(["study", "run"]))
+    names = {
+        "study": ["study.json", "runs/random-000.json", "runs/random-001.json", "stats.json"],
+        "run": ["result.json", "result.json", "points.csv"],
+    }[kind]
+    name = draw(st.sampled_from(names))
+    how = draw(st.sampled_from(["truncate", "garble", "empty", "delete", "json"]))
+    return (
+        kind,
+        name,
+        how,
+        draw(st.floats(0, 1)),
+        draw(st.binary(max_size=8)),
+        draw(st.sampled_from(["[]", "{}", "null", '{"method": 1}', '"x"', "1e999", "NaN"])),
+    )
+
+
+def _damage_case(tmp_path, case):
+    import shutil
+
+    kind, name, how, where, junk, other = case
+    root = _FOLDERS["root"]
+    folder = tmp_path / kind
+    if folder.exists():
+        shutil.rmtree(folder)
+    shutil.copytree(root / kind, folder)
+    path = folder / name
+    raw = path.read_bytes()
+    cut = int(where * len(raw))
+    path.write_bytes(
+        {
+            "truncate": raw[:cut],
+            "garble": raw[:cut] + junk + raw[cut + len(junk) :],
+            "empty": b"",
+            "delete": b"",
+            "json": other.encode(),
+        }[how]
+    )
+    if how == "delete":
+        path.unlink()
+    if kind == "study":
+        check([*STUDY, "--out", folder, "--json"])
+        for f in (folder / "runs").glob("*.json"):  # a resume leaves every run whole
+            json.loads(f.read_text())
+    elif name == "result.json" and (how != "garble" or _FOLDERS["full"]):
+        check(["report", folder, "--json"])  # a report that works draws figures: seconds
+
+
+_FOLDERS = {}
+#: a damaged folder costs a resume or a report: fewer examples than the file generators
+DAMAGE_EXAMPLES = {"short": 40, "long": 150}
+
+
+def _make_damage(prof: str):
+    @profile(prof, DAMAGE_EXAMPLES[prof])
+    @given(case=damage())
+    def test(tmp_path, folders, case):
+        _FOLDERS["root"], _FOLDERS["full"] = folders, prof == "long"
+        _damage_case(tmp_path, case)
+
+    test.__name__ = f"test_fuzz_damaged_folders_{prof}"
+    test.__doc__ = "Damaged study and run folders: resumed or refused in one line, never a crash."
+    return pytest.mark.slow(test) if prof == "long" else test
+
+
+test_fuzz_damaged_folders_short = _make_damage("short")
+test_fuzz_damaged_folders_long = _make_damage("long")

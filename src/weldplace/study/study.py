@@ -27,6 +27,8 @@ import signal
 import threading
 import time
 import zlib
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -34,7 +36,7 @@ import numpy as np
 
 from weldplace import __version__
 from weldplace.cell.placement import VARIABLES
-from weldplace.errors import InputError, Interrupted, StudyError
+from weldplace.errors import InputError, Interrupted, RunError, StudyError
 from weldplace.files import dump_json, load_json
 from weldplace.objective.report import write_text_atomic
 from weldplace.objective.spec import ProblemSpec
@@ -105,9 +107,18 @@ def _exit_with_parent(parent: int, every: float = 0.5) -> None:
             os._exit(1)
 
 
-def _run_indexed(args: tuple) -> tuple:
-    t, task_args = args
-    return t, _run_task(*task_args)
+def _stop(pool: ProcessPoolExecutor) -> None:
+    """Cancel what is queued and end the workers now, not after their current runs."""
+    kill = getattr(pool, "terminate_workers", None)  # Python ≥ 3.14
+    if kill is not None:
+        kill()
+    else:  # before 3.14 only the private process table reaches them
+        procs = list((getattr(pool, "_processes", None) or {}).values())
+        for proc in procs:
+            proc.terminate()
+        for proc in procs:
+            proc.join(5)
+    pool.shutdown(wait=False, cancel_futures=True)
 
 
 def run_path(out: Path, method: str, k: int) -> Path:
@@ -182,14 +193,25 @@ def run_study(
                     finish(t[0], t[1], fut.result())
         elif pending and jobs > 1:
             ctx = multiprocessing.get_context("spawn")  # numba's OpenMP layer forbids fork
-            pool = ctx.Pool(min(jobs, len(pending)), _worker_init, (os.getpid(),))
+            pool = ProcessPoolExecutor(
+                min(jobs, len(pending)), ctx, initializer=_worker_init, initargs=(os.getpid(),)
+            )
             try:
-                for t, record in pool.imap_unordered(_run_indexed, [(t, args(t)) for t in pending]):
-                    finish(t[0], t[1], record)
-                pool.close()
-            finally:
-                pool.terminate()  # on Ctrl-C or a failed run: stop the queue at once
-                pool.join()
+                futures = {pool.submit(_run_task, *args(t)): t for t in pending}
+                for fut in as_completed(futures):
+                    t = futures[fut]
+                    finish(t[0], t[1], fut.result())
+            except BrokenProcessPool:
+                _stop(pool)
+                raise RunError(
+                    f"{out}: a worker process died (out of memory, or killed); {done} of "
+                    f"{len(tasks)} runs finished and kept",
+                    "rerun the same command to resume, with fewer --jobs if memory is short",
+                ) from None
+            except BaseException:
+                _stop(pool)  # on Ctrl-C or a failed run: stop the queue at once
+                raise
+            pool.shutdown()
         else:
             for t in pending:
                 finish(t[0], t[1], _run_task(*args(t)))
