@@ -8,6 +8,7 @@ in the default ``pytest``; the long one under ``pytest -m slow``.
 """
 
 import json
+import shutil
 from importlib import resources
 
 import pytest
@@ -240,6 +241,7 @@ OPT_ONLY = {
     "--seed": st.sampled_from(["0", "7", "-1", "4294967296", "1.5", "abc"]),
     "--budget": st.sampled_from(["1", "50", "0", "-3", "abc"]),
 }
+METHOD_NAMES = ["de", "pso", "ddpso", "spso2011", "cmaes", "random"]
 SETTINGS_KEYS = [
     "popsize",
     "mutation",
@@ -261,8 +263,9 @@ SETTINGS_KEYS = [
 
 @st.composite
 def command_lines(draw) -> list:
-    """evaluate / directions / optimize with options drawn from the case options."""
-    command = draw(st.sampled_from(["evaluate", "directions", "optimize"]))
+    """evaluate / directions / optimize / study with options drawn from the case options;
+    ``{out}`` stands for a fresh output folder."""
+    command = draw(st.sampled_from(["evaluate", "directions", "optimize", "optimize", "study"]))
     args = [command]
     if command == "evaluate":
         args += (
@@ -280,13 +283,22 @@ def command_lines(draw) -> list:
         args += [name, draw(OPTION_VALUES[name])]
     if command != "directions" and "--spacing" not in args:
         args += ["--spacing", "40"]
-    if command == "optimize":
+    if command == "study":
+        methods = draw(st.lists(st.sampled_from([*METHOD_NAMES, "x", ""]), min_size=1, max_size=2))
+        args += ["--methods", ",".join(methods), "--runs", draw(st.sampled_from(["1", "2", "0"]))]
+        args += ["--out", "{out}", "--jobs", draw(st.sampled_from(["1", "1", "0", "64"]))]
+        if draw(st.booleans()):
+            args += ["--reference", draw(TOKENS)]
+    if command in ("optimize", "study"):
         for name in draw(st.lists(st.sampled_from(list(OPT_ONLY)), max_size=2, unique=True)):
-            args += [name, draw(OPT_ONLY[name])]
+            if command == "optimize" or name != "--method":
+                args += [name, draw(OPT_ONLY[name])]
         if "--budget" not in args:
-            args += ["--budget", "100"]
+            args += ["--budget", "100" if command == "optimize" else "40"]
+        prefix = f"{draw(st.sampled_from(METHOD_NAMES))}." if command == "study" else ""
         for _ in range(draw(st.integers(0, 2))):
-            args += ["--set", f"{draw(st.sampled_from(SETTINGS_KEYS))}={draw(TOKENS)}"]
+            key = draw(st.sampled_from(SETTINGS_KEYS))
+            args += ["--set", f"{prefix}{key}={draw(TOKENS)}"]
         for _ in range(draw(st.integers(0, 2))):
             var = draw(st.sampled_from([*"xyzABC", "q"]))
             if draw(st.booleans()):
@@ -316,7 +328,10 @@ def _recording_case(tmp_path, case):
 
 
 def _command_case(tmp_path, args):
-    check(args)
+    out = tmp_path / "out"
+    if out.exists():
+        shutil.rmtree(out)
+    check([str(out) if a == "{out}" else a for a in args])
 
 
 CASES = {
@@ -385,8 +400,6 @@ def damage(draw) -> tuple:
 
 
 def _damage_case(tmp_path, case):
-    import shutil
-
     kind, name, how, where, junk, other = case
     root = _FOLDERS["root"]
     folder = tmp_path / kind

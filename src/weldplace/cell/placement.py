@@ -17,6 +17,10 @@ UNITS = ("m", "m", "m", "°", "°", "°")
 LIMITS = (1e3, 1e3, 1e3, 1e4, 1e4, 1e4)
 
 
+#: Narrowest search range of a variable (m or °): below it, fix the variable.
+MIN_RANGE = 1e-9
+
+
 def check_placement(P, where: str = "placement") -> None:
     """Refuse a placement vector (or bounds) that is not finite or lies beyond `LIMITS`."""
     for name, v, lim, unit in zip(VARIABLES, np.asarray(P, float), LIMITS, UNITS, strict=True):
@@ -49,6 +53,11 @@ class Bounds:
                 raise InputError(f"bounds of {name}: must be finite, got [{a}, {b}]")
             if a > b:
                 raise InputError(f"bounds of {name}: lower {a} is above upper {b}")
+            if 0 < b - a < MIN_RANGE:
+                raise InputError(
+                    f"bounds of {name}: [{a:g}, {b:g}] is narrower than {MIN_RANGE:g}",
+                    f"hold {name} at one value instead (--fix {name} VALUE)",
+                )
         check_placement(lo, "bounds (lower)")
         check_placement(hi, "bounds (upper)")
         object.__setattr__(self, "lower", tuple(float(v) for v in lo))

@@ -20,6 +20,8 @@ from weldplace.errors import WeldplaceError
 EXIT_BAD_INPUT = 2
 EXIT_FAILED = 1
 EXIT_INTERRUPTED = 130
+#: click ≥ 8.2 raises this for a group called without a command
+_NO_ARGS = getattr(click.exceptions, "NoArgsIsHelpError", ())
 
 
 def describe(exc: BaseException, command: str = "") -> tuple[str, str, int]:
@@ -76,6 +78,9 @@ def describe(exc: BaseException, command: str = "") -> tuple[str, str, int]:
 def report(exc: BaseException, as_json: bool, debug: bool, command: str = "") -> int:
     """Print ``exc`` as one line (and, with ``--json``, as the JSON error object); return
     the exit code."""
+    if isinstance(exc, _NO_ARGS) and exc.ctx is not None:  # a bare `weldplace`: its help
+        click.echo(exc.ctx.get_help())
+        return 0
     kind, message, code = describe(exc, command)
     if debug and not isinstance(exc, click.ClickException | click.Abort):
         traceback.print_exception(exc, file=sys.stderr)

@@ -46,7 +46,7 @@ set_option = click.option(
 )
 budget_option = click.option(
     "--budget",
-    type=click.IntRange(min=1),
+    type=click.IntRange(1, 10**9),
     default=PAPER_BUDGET,
     show_default=True,
     metavar="EVALS",

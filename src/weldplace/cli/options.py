@@ -11,8 +11,8 @@ from weldplace.cell.cell import Cell
 from weldplace.cell.placement import PAPER_BOUNDS, VARIABLES, Bounds
 from weldplace.cli.common import (
     FINITE,
-    NON_NEGATIVE,
     POSITIVE,
+    Finite,
     force_options,
     make_force,
     robot_option,
@@ -22,6 +22,9 @@ from weldplace.objective.problem import AUTO
 from weldplace.objective.spec import ProblemSpec
 from weldplace.robot.ik import CONFIGURATIONS, DEFAULT_CONFIGURATION
 from weldplace.seams.builtin import DEFAULT_SEAM
+
+#: keep-out cylinder sizes [m]: beyond 100 m a unit mistake (and the intrusion overflows)
+KEEPOUT = Finite(0.0, 100.0)
 
 _CASE_KEYS = (
     "robot_spec",
@@ -64,7 +67,7 @@ def problem_options(with_bounds: bool = True):
             )(f)
         f = click.option(
             "--keepout-height",
-            type=NON_NEGATIVE,
+            type=KEEPOUT,
             default=Cell.keepout_height,
             show_default=True,
             metavar="M",
@@ -72,7 +75,7 @@ def problem_options(with_bounds: bool = True):
         )(f)
         f = click.option(
             "--keepout-radius",
-            type=NON_NEGATIVE,
+            type=KEEPOUT,
             default=Cell.keepout_radius,
             show_default=True,
             metavar="M",

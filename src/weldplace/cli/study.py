@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 from pathlib import Path
@@ -38,7 +39,7 @@ def _methods(text: str) -> tuple[str, ...]:
 )
 @click.option(
     "--runs",
-    type=click.IntRange(min=1),
+    type=click.IntRange(1, 10_000),
     default=20,
     show_default=True,
     help="Runs per method (the paper: 20).",
@@ -143,8 +144,12 @@ def format_table(stats: dict) -> str:
     """The study as a text table, the paper's figures beside ours."""
     ref = stats["reference_method"]
     lines = [
-        f"best S_P known {stats['best_known']:.2f} ({stats['best_known_source']}); "
-        f"changes against {ref}",
+        (
+            f"best S_P known {stats['best_known']:.2f} ({stats['best_known_source']})"
+            if math.isfinite(stats["best_known"])
+            else "no run found a feasible placement"
+        )
+        + f"; changes against {ref}",
         f"{'method':<10}{'max':>9}{'mean':>9}{'median':>9}{'std':>8}{'≤1% of best':>12}"
         f"{'Δmax':>8}{'Δmean':>8}{'conc.':>8}{'MWU p':>9}",
     ]

@@ -103,7 +103,10 @@ def study_stats(
 ) -> dict:
     """All statistics of a study; the best value known is the best over all runs unless given."""
     all_sp = np.concatenate([_sp(r) for r in by_method.values()])
-    best = reference_value if reference_value is not None else float(np.nanmax(all_sp))
+    if reference_value is not None:
+        best = reference_value
+    else:  # NaN when no run found a feasible placement (JSON: null with a note)
+        best = float(np.nanmax(all_sp)) if np.isfinite(all_sp).any() else float("nan")
     methods = {m: method_stats(r, best, free) for m, r in by_method.items()}
     ref = reference_method or ("pso" if "pso" in by_method else next(iter(by_method)))
     grid = np.unique(np.linspace(0, budget, 101).astype(int)[1:])
