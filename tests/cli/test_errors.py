@@ -209,6 +209,13 @@ CASES = [
         "pso.w",
     ),
     (
+        "study bad seam",
+        {"s.csv": "# unit: mm\nx,y,z,nx,ny,nz\n0,0,0,0,0\n"},
+        ["study", *QUICK, "--seam", "{d}/s.csv", "--out", "{d}/st"],
+        2,
+        "line 3",
+    ),
+    (
         "study reference nan",
         {},
         ["study", *QUICK, "--reference", "nan", "--out", "{d}/st"],

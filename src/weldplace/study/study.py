@@ -142,6 +142,7 @@ def run_study(
     """
     for m in plan.methods:
         make_optimizer(m, plan.settings.get(m))  # bad names and settings fail before work
+    plan.problem.build()  # so do bad robot and seam files: before anything is written
     if scheduler and importlib.util.find_spec("distributed") is None:
         raise InputError(
             "--scheduler needs Dask distributed, which is not installed",
