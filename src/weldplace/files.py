@@ -64,7 +64,7 @@ def json_safe(obj, _key: str = ""):
         for k, v in obj.items():
             out[k] = json_safe(v, str(k))
             note = _non_finite(v)
-            if note:
+            if note and f"{k}_note" not in obj:  # a note the caller wrote says it better
                 out[f"{k}_note"] = note
         return out
     if isinstance(obj, list | tuple):

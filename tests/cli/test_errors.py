@@ -446,3 +446,14 @@ def test_no_traceback_from_the_real_entry_point(d):
     assert res.returncode == 2
     assert res.stderr.count("\n") == 1 and res.stderr.startswith("error: ")
     assert json.loads(res.stdout)["error"]["type"] == "RobotFileError"
+
+
+def test_a_study_without_a_feasible_run_says_so_in_json_text_and_report(d):
+    args = ["study", "--methods", "de", "--runs", "1", "--budget", "1", "--spacing", "80"]
+    res = invoke(*args, "--out", d / "nofeas", "--json")
+    assert res.exit_code == 0, res.output
+    doc = json.loads(res.stdout)
+    assert doc["best_known"] is None and "no run found" in doc["best_known_note"]
+    assert "no run found a feasible placement" in invoke(*args, "--out", d / "nofeas").stdout
+    res = invoke("report", d / "nofeas", "--json")
+    assert res.exit_code == 0, res.output

@@ -70,8 +70,13 @@ def check(args: list, nulls_allowed: bool = False) -> None:
     if res.exit_code == 0:
         doc = _strict(res.stdout)
         assert isinstance(doc, dict) and "error" not in doc
-        # the one documented non-finite: a force along joints 2/3 has an infinite arm
-        notes = [n for n in _notes(doc) if not n.rsplit(".", 1)[-1].startswith("L_a")]
+        # the documented non-finite values: a force along joints 2/3 has an infinite arm;
+        # a study without a feasible run has no best value
+        notes = [
+            n
+            for n in _notes(doc)
+            if not n.rsplit(".", 1)[-1].startswith("L_a") and n != ".best_known_note"
+        ]
         assert nulls_allowed or not notes, (args, notes)
         if doc.get("feasible"):
             assert isinstance(doc.get("S_P"), float), doc

@@ -304,6 +304,8 @@ def build_report(folder: str | Path) -> Path:
     img = _Figures(folder / "figures")
     if (folder / "stats.json").is_file() and (folder / "study.json").is_file():
         stats = _load(folder / "stats.json", ("plan", "methods"))
+        if stats.get("best_known") is None:  # no feasible run: strict JSON holds null
+            stats["best_known"] = float("nan")
         plan = stats["plan"]
         spec = _spec(folder / "stats.json", plan)
         by_method = {

@@ -181,6 +181,9 @@ def parse_robot(text: str, source: str = "<string>") -> Robot:
         for key in ("a", "d"):
             if abs(cols[key][-1] * scale) > MAX_LENGTH_M:
                 raise fail(f"{where}.{key}", f"longer than {MAX_LENGTH_M:g} m: check length_unit")
+        for key in ("alpha", "offset"):
+            if abs(cols[key][-1]) > MAX_LIMIT_DEG:
+                raise fail(f"{where}.{key}", f"must lie within ±{MAX_LIMIT_DEG:g}° (degrees)")
         lim = joint["limits"]
         if not isinstance(lim, list) or len(lim) != 2:
             raise fail(f"{where}.limits", "must be [lower, upper] in degrees")
@@ -202,6 +205,8 @@ def parse_robot(text: str, source: str = "<string>") -> Robot:
     if max(abs(v) for v in trans) * scale > MAX_LENGTH_M:
         raise fail("tool.translation", f"longer than {MAX_LENGTH_M:g} m: check length_unit")
     rot = _vector3(tool.get("rotation", [0.0, 0.0, 0.0]), fail, "tool.rotation")
+    if max(abs(v) for v in rot) > MAX_LIMIT_DEG:
+        raise fail("tool.rotation", f"must lie within ±{MAX_LIMIT_DEG:g}° (degrees)")
 
     deg = math.pi / 180.0
     return Robot(

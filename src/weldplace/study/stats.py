@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from weldplace.cell.placement import VARIABLES
@@ -112,6 +114,7 @@ def study_stats(
     grid = np.unique(np.linspace(0, budget, 101).astype(int)[1:])
     return {
         "best_known": best,
+        **({} if math.isfinite(best) else {"best_known_note": "no run found a feasible placement"}),
         "best_known_source": "given" if reference_value is not None else "best over all runs",
         "reference_method": ref,
         "methods": methods,
