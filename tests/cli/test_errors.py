@@ -457,3 +457,18 @@ def test_a_study_without_a_feasible_run_says_so_in_json_text_and_report(d):
     assert "no run found a feasible placement" in invoke(*args, "--out", d / "nofeas").stdout
     res = invoke("report", d / "nofeas", "--json")
     assert res.exit_code == 0, res.output
+
+
+def test_fuzz_found_a_spindle_peak_at_the_edge_of_its_search_band(tmp_path):
+    """A period-17-sample signal at 2 kHz has no peak near 36.7 Hz: the parabola through
+    the band's edge bin once threw the fundamental far outside the spectrum."""
+    rows = [
+        f"{k / 2000:.6f}," + ",".join(f"{(k * c % 17) / 17 - 0.5:.4f}" for c in (3, 4, 5))
+        for k in range(2000)
+    ]
+    (tmp_path / "r.csv").write_text("t,x,y,z\n" + "\n".join(rows) + "\n")
+    res = invoke(
+        "vibration", tmp_path / "r.csv", "--window", "a", "0", "0.5", "--rpm", "2200", "--json"
+    )
+    assert res.exit_code == 0, res.output
+    assert abs(json.loads(res.stdout)["windows"]["a"]["fundamental_hz"] - 36.67) < 4

@@ -56,6 +56,7 @@ def refine_peak(x: np.ndarray, fs: float, f_guess: float, rel_search: float = 0.
     lm, l0, lp = np.log(mag[k - 1 : k + 2] + 1e-300)
     denom = lm - 2 * l0 + lp
     delta = 0.0 if denom == 0 else 0.5 * (lm - lp) / denom
+    delta = min(max(delta, -0.5), 0.5)  # a parabola only refines within its peak's bin
     return float(f[k] + delta * (f[1] - f[0]))
 
 
