@@ -114,7 +114,6 @@ def study_stats(
     grid = np.unique(np.linspace(0, budget, 101).astype(int)[1:])
     return {
         "best_known": best,
-        **({} if math.isfinite(best) else {"best_known_note": "no run found a feasible placement"}),
         "best_known_source": "given" if reference_value is not None else "best over all runs",
         "reference_method": ref,
         "methods": methods,
@@ -125,4 +124,5 @@ def study_stats(
         },
         "anytime": {m: anytime(r, grid) for m, r in by_method.items()},
         "paper": PAPER_FIGURES,
+        **({} if math.isfinite(best) else {"best_known_note": "no run found a feasible placement"}),
     }
