@@ -393,7 +393,7 @@ def damage(draw) -> tuple:
         "run": ["result.json", "result.json", "points.csv"],
     }[kind]
     name = draw(st.sampled_from(names))
-    how = draw(st.sampled_from(["truncate", "garble", "empty", "delete", "json"]))
+    how = draw(st.sampled_from(["truncate", "garble", "empty", "delete", "json", "value"]))
     return (
         kind,
         name,
@@ -402,6 +402,27 @@ def damage(draw) -> tuple:
         draw(st.binary(max_size=8)),
         draw(st.sampled_from(["[]", "{}", "null", '{"method": 1}', '"x"', "1e999", "NaN"])),
     )
+
+
+JSON_VALUES = [None, "x", -1, 0, 1e308, 2.5, [], {}, True, [1, 2], {"a": 1}]
+
+
+def _spoil_value(raw: bytes, where: float, other: str) -> bytes:
+    """One value somewhere in a JSON document replaced by another of another type."""
+    try:
+        doc = json.loads(raw)
+    except ValueError:
+        return raw
+    node, path = doc, []
+    while isinstance(node, dict | list) and node:
+        keys = list(node) if isinstance(node, dict) else list(range(len(node)))
+        key = keys[int(where * 997) % len(keys)]
+        path.append(key)
+        if not isinstance(node[key], dict | list) or int(where * 10_007) % 3 == 0:
+            node[key] = JSON_VALUES[int(where * 7919 + len(other)) % len(JSON_VALUES)]
+            break
+        node = node[key]
+    return json.dumps(doc).encode()
 
 
 def _damage_case(tmp_path, case):
@@ -421,6 +442,7 @@ def _damage_case(tmp_path, case):
             "empty": b"",
             "delete": b"",
             "json": other.encode(),
+            "value": _spoil_value(raw, where, other) if name.endswith(".json") else raw,
         }[how]
     )
     if how == "delete":
@@ -429,7 +451,7 @@ def _damage_case(tmp_path, case):
         check([*STUDY, "--out", folder, "--json"])
         for f in (folder / "runs").glob("*.json"):  # a resume leaves every run whole
             json.loads(f.read_text())
-    elif name == "result.json" and (how != "garble" or _FOLDERS["full"]):
+    elif name == "result.json" and (how not in ("garble", "value") or _FOLDERS["full"]):
         check(["report", folder, "--json"])  # a report that works draws figures: seconds
 
 

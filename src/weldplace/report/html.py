@@ -12,8 +12,9 @@ import numpy as np
 
 from weldplace import __version__
 from weldplace.cell.placement import UNITS, VARIABLES, placement_pose
-from weldplace.errors import InputError, StudyError
+from weldplace.errors import InputError, StudyError, WeldplaceError
 from weldplace.files import load_json
+from weldplace.objective.problem import Problem
 from weldplace.objective.report import (
     ellipsoid_at,
     placed_geometry,
@@ -22,6 +23,7 @@ from weldplace.objective.report import (
     write_text_atomic,
 )
 from weldplace.objective.spec import ProblemSpec
+from weldplace.study.run import malformed_fields
 from weldplace.study.stats import PAPER_FIGURES
 
 CSS = """
@@ -287,13 +289,20 @@ def _load(path: Path, keys) -> dict:
     missing = [k for k in keys if not isinstance(doc, dict) or k not in doc]
     if missing:
         raise StudyError(f"{path}: damaged {path.name}: no {', '.join(missing)}", _HINT)
+    bad = malformed_fields(doc) if "placement" in keys else []
+    if bad:
+        raise StudyError(f"{path}: damaged {path.name}: {', '.join(bad)} malformed", _HINT)
     return doc
 
 
-def _spec(path: Path, doc: dict) -> ProblemSpec:
+def _spec(path: Path, doc: dict) -> tuple[ProblemSpec, Problem]:
+    """The case a results file records, and its problem built (robot and seam read)."""
     try:
-        return ProblemSpec.from_dict(doc["problem"])
-    except (KeyError, TypeError, ValueError) as exc:
+        spec = ProblemSpec.from_dict(doc["problem"])
+        return spec, spec.build()
+    except WeldplaceError:
+        raise
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
         raise StudyError(f"{path}: damaged problem: {exc}", _HINT) from None
 
 
@@ -307,7 +316,15 @@ def build_report(folder: str | Path) -> Path:
         if stats.get("best_known") is None:  # no feasible run: strict JSON holds null
             stats["best_known"] = float("nan")
         plan = stats["plan"]
-        spec = _spec(folder / "stats.json", plan)
+        if not (
+            isinstance(plan, dict)
+            and isinstance(plan.get("runs"), int)
+            and 0 < plan["runs"] <= 10_000
+            and isinstance(plan.get("methods"), list)
+            and all(isinstance(m, str) for m in plan["methods"])
+        ):
+            raise StudyError(f"{folder / 'stats.json'}: damaged plan", _HINT)
+        spec, problem = _spec(folder / "stats.json", plan)
         by_method = {
             m: [
                 _load(folder / "runs" / f"{m}-{k:03d}.json", _RUN_KEYS) for k in range(plan["runs"])
@@ -319,7 +336,6 @@ def build_report(folder: str | Path) -> Path:
             key=lambda r: -np.inf if r["S_P"] is None else r["S_P"],
         )
         title = f"Study: {', '.join(plan['methods'])} on {spec.seam}"
-        problem = spec.build()
         body = [
             _setup(spec, problem),
             _study_section(stats, by_method, np.array(spec.lower) < np.array(spec.upper), img),
@@ -332,8 +348,7 @@ def build_report(folder: str | Path) -> Path:
         ]
     elif (folder / "result.json").is_file():
         record = _load(folder / "result.json", ("problem", *_RUN_KEYS))
-        spec = _spec(folder / "result.json", record)
-        problem = spec.build()
+        spec, problem = _spec(folder / "result.json", record)
         title = f"Placement of {spec.seam} ({record['method']}, seed {record['seed']})"
         body = [_setup(spec, problem), _placement_section(problem, record, "Best placement", img)]
     else:

@@ -40,7 +40,12 @@ from weldplace.errors import InputError, Interrupted, RunError, StudyError
 from weldplace.files import dump_json, load_json
 from weldplace.objective.report import write_text_atomic
 from weldplace.objective.spec import ProblemSpec
-from weldplace.study.run import PAPER_BUDGET, make_optimizer, optimize_placement
+from weldplace.study.run import (
+    PAPER_BUDGET,
+    make_optimizer,
+    malformed_fields,
+    optimize_placement,
+)
 from weldplace.study.stats import study_stats
 
 
@@ -279,11 +284,9 @@ def _run_state(out: Path, plan: StudyPlan, task: tuple) -> str:
         rec = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return "damaged"
-    if not isinstance(rec, dict) or not _RUN_KEYS <= set(rec):
+    if not isinstance(rec, dict) or not _RUN_KEYS <= set(rec) or malformed_fields(rec):
         return "damaged"
     if rec["method"] != task[0] or rec["seed"] != task[2] or rec.get("run") != task[1]:
-        return "damaged"
-    if not isinstance(rec["placement"], list) or len(rec["placement"]) != 6:
         return "damaged"
     return "ok"
 
