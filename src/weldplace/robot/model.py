@@ -267,10 +267,9 @@ def parse_robot(text: str, source: str = "<string>") -> Robot:
     if not isinstance(name, str) or not name:
         raise fail("name", "missing or not a string")
     unit = doc.get("length_unit", "mm")
-    unit = unit.strip().lower() if isinstance(unit, str) else unit
-    if unit not in _LENGTH_UNITS:
+    if not isinstance(unit, str) or unit.strip().lower() not in _LENGTH_UNITS:
         raise fail("length_unit", f"{unit!r} is not one of {sorted(_LENGTH_UNITS)}")
-    scale = _LENGTH_UNITS[unit]
+    scale = _LENGTH_UNITS[unit.strip().lower()]
 
     joints = doc.get("joint")
     if not isinstance(joints, list) or len(joints) != 6:
@@ -304,6 +303,9 @@ def parse_robot(text: str, source: str = "<string>") -> Robot:
         for key in ("a", "d"):
             if abs(cols[key][-1] * scale) > MAX_LENGTH_M:
                 raise fail(f"{where}.{key}", f"longer than {MAX_LENGTH_M:g} m: check length_unit")
+        for key in ("alpha", "offset"):
+            if abs(cols[key][-1]) > MAX_LIMIT_DEG:
+                raise fail(f"{where}.{key}", f"must lie within ±{MAX_LIMIT_DEG:g}° (degrees)")
         lim = joint["limits"]
         if not isinstance(lim, list) or len(lim) != 2:
             raise fail(f"{where}.limits", "must be [lower, upper] in degrees")
@@ -348,6 +350,8 @@ def _pose(doc: dict, key: str, scale: float, fail) -> np.ndarray:
     if max(abs(v) for v in trans) * scale > MAX_LENGTH_M:
         raise fail(f"{key}.translation", f"longer than {MAX_LENGTH_M:g} m: check length_unit")
     rot = _vector3(table.get("rotation", [0.0, 0.0, 0.0]), fail, f"{key}.rotation")
+    if max(abs(v) for v in rot) > MAX_LIMIT_DEG:
+        raise fail(f"{key}.rotation", f"must lie within ±{MAX_LIMIT_DEG:g}° (degrees)")
     return homogeneous(rot_abc(np.array(rot) * (math.pi / 180.0)), np.array(trans) * scale)
 
 
