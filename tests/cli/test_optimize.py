@@ -103,8 +103,8 @@ def test_study_command(tmp_path):
 def test_optimize_reports_agreement_of_restarts():
     doc = json.loads(run("optimize", *QUICK, "--json").stdout)
     ag = doc["agreement"]
-    assert ag["restarts"] == 4 and 1 <= ag["agreeing"] <= 4 and ag["within"] == 0.001
+    assert ag["restarts"] == 6 and 1 <= ag["agreeing"] <= 6 and ag["within"] == 0.001
     text = run("optimize", *QUICK).output
-    assert f"agreement  {ag['agreeing']} of 4 independent restarts" in text
+    assert f"agreement  {ag['agreeing']} of 6 independent restarts" in text
     other = json.loads(run("optimize", *QUICK, "--method", "de", "--json").stdout)
     assert other["agreement"] is None  # a single population has no restarts to compare

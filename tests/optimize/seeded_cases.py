@@ -52,13 +52,15 @@ def case(name: str):
 
 
 CASES = ("sphere", "rastrigin-fixed", "placement")
+#: defaults at the time of the record that have changed since (the algorithm has not)
+RECORDED_SETTINGS = {"multistart": {"restarts": 4}}
 
 
 def run(method: str, name: str, seed: int) -> dict:
     from weldplace.optimize import METHODS
 
     fn, lo, hi, budget, coarse = case(name)
-    opt = METHODS[method]()
+    opt = METHODS[method](**RECORDED_SETTINGS.get(method, {}))
     coarse = coarse if getattr(opt, "coarse_points", None) else None
     res = opt.minimize(fn, lo, hi, budget, seed, coarse=coarse)
     return {"x": [float(v) for v in res.x], "fun": float(res.fun), "nfev": int(res.nfev)}

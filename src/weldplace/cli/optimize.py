@@ -65,7 +65,7 @@ budget_option = click.option(
     default=None,
     metavar="EVALS",
     help="Objective evaluations (placements) of the run. Default: the method's own, "
-    "500,000 for multistart (about 1-3 s), 25,000 (the paper's 50 × 500) for the others.",
+    "750,000 for multistart (about 2-4 s), 25,000 (the paper's 50 × 500) for the others.",
 )
 @set_option
 @problem_options()

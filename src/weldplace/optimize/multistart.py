@@ -63,11 +63,11 @@ class Multistart(Optimizer):
 
     name = "multistart"
     #: enough for every restart to finish at the default settings (at most ~120,500 each)
-    default_budget = 500_000
+    default_budget = 750_000
 
     def __init__(
         self,
-        restarts: int = 4,
+        restarts: int = 6,
         samples: int = 2048,
         starts: int = 64,
         popsize: int = 8,

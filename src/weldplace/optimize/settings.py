@@ -238,7 +238,7 @@ register(
 register("random", Setting("batch", int, 50, "placements per batch", 1, 100_000))
 register(
     "multistart",
-    Setting("restarts", int, 4, "independent restarts (the agreement counts them)", 1, 1000),
+    Setting("restarts", int, 6, "independent restarts (the agreement counts them)", 1, 1000),
     Setting("samples", int, 2048, "Sobol samples per restart (rounded down to 2^m)", 2, 2**20),
     Setting("starts", int, 64, "local CMA-ES searches per restart", 1, 10_000),
     Setting("popsize", int, 8, "offspring per local search and iteration λ", 4, 1000),
