@@ -77,7 +77,7 @@ def landscape(vars_, base, ranges, grid, out_dir, as_json, **case):
     """S_P over two placement variables, the others fixed; infeasible regions and why.
 
     Writes landscape_VX_VY.png/svg (S_P, the paper's Figure 10) and feasibility_VX_VY.png/svg
-    (reachable, out of reach, joint limit or jump, cell).
+    (feasible, out of reach, joint limit, joint jump, cell).
     """
     from weldplace.io import write_text_atomic
     from weldplace.objective.landscape import REASONS
