@@ -1,26 +1,27 @@
-"""The target of the optimizer issue, as a slow test: pytest -m slow."""
+"""The target of the optimizer issue (#9), as a slow test: pytest -m slow.
+
+The full target, on all 15 seams, is `benchmarks/bench_default.py`; this holds the default
+case and the hardest built-in seam to it."""
 
 import numpy as np
 import pytest
 
-from weldplace.objective.spec import ProblemSpec
-from weldplace.study.run import DEFAULT_METHOD, PAPER_BUDGET, optimize_placement
+from weldplace.objective.best_known import best_known_table, case_problem
+from weldplace.study.run import DEFAULT_METHOD, optimize_placement
 from weldplace.study.study import run_seed
-
-BEST_KNOWN = 532.39  # curved-panel, front/up/noflip, cell on (CMA-ES, 20 × 200,000 evals)
 
 
 @pytest.mark.slow
-def test_default_method_finds_the_best_known_placement():
-    problem = ProblemSpec().build()
+@pytest.mark.parametrize("seam", ["curved-panel", "saddle"])
+def test_default_method_finds_the_best_known_placement(seam):
+    best = best_known_table()[seam]["S_P"]
+    problem = case_problem(seam)
     sp = np.array(
         [
-            optimize_placement(
-                problem, DEFAULT_METHOD, run_seed(0, DEFAULT_METHOD, k), PAPER_BUDGET
-            ).S_P
+            optimize_placement(problem, DEFAULT_METHOD, run_seed(0, DEFAULT_METHOD, k), None).S_P
             or 0.0
             for k in range(20)
         ]
     )
-    assert np.mean(sp >= 0.99 * BEST_KNOWN) >= 0.95
-    assert sp.max() <= BEST_KNOWN * (1 + 1e-4)  # nothing better than the best known
+    assert np.mean(sp >= 0.99 * best) >= 0.95
+    assert sp.max() <= best * (1 + 1e-6)  # nothing better than the best known
