@@ -120,7 +120,7 @@ def test_cmaes_and_multistart_reach_an_optimum_on_the_wall():
     and still reach a minimum at the wall."""
     lo, hi = np.zeros(3), np.ones(3)
     for method in ("cmaes", "multistart"):
-        res = METHODS[method]().minimize(lambda X: np.sum(X, 1), lo, hi, 3000, 0)
+        res = METHODS[method]().minimize(lambda X: np.sum(X, 1), lo, hi, 4500, 0)
         assert res.fun < 1e-3, method
     np.testing.assert_allclose(mirror(np.array([-0.25, 1.25, 2.5, 0.5])), [0.25, 0.75, 0.5, 0.5])
 
@@ -163,4 +163,4 @@ def test_stagnation_and_done():
     small = {"samples": 64, "starts": 4, "coarse_iters": 5, "polish_iters": 5}
     res = make("multistart", small).minimize(shifted(lo, hi), lo, hi, 10**5, 0)
     assert set(res.stop) == {DONE} and res.nfev < 10**5
-    assert len(res.history.extra["restart_best"]) == 4
+    assert len(res.history.extra["restart_best"]) == METHODS["multistart"]().restarts

@@ -82,7 +82,7 @@ def test_coarse_evaluations_count_but_never_become_the_best():
         calls["coarse"] += len(X)
         return np.sum((X - 0.1) ** 2, 1) - 1.0
 
-    res = Multistart().minimize(fine, -np.ones(3), np.ones(3), 20_000, 0, coarse=coarse)
+    res = Multistart(restarts=4).minimize(fine, -np.ones(3), np.ones(3), 20_000, 0, coarse=coarse)
     assert calls["coarse"] > calls["fine"] > 0
     assert res.nfev == calls["fine"] + calls["coarse"] <= 20_000
     assert res.fun == pytest.approx(float(fine(res.x[None])[0]))
