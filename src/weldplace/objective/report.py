@@ -65,6 +65,13 @@ def _placed_points(problem: Problem, P: np.ndarray) -> np.ndarray:
     return problem.seam.points @ Tw[:3, :3].T + Tw[:3, 3]
 
 
+#: failure code → (reason, key of its amount [°], one-line text)
+_JOINT_REASONS = {
+    LIMIT: ("joint limit", "by_deg", "q{j} past its limit by {deg:.2f}°"),
+    JUMP: ("jump", "step_deg", "q{j} jumps {deg:.1f}° from the previous point"),
+}
+
+
 def point_failures(problem: Problem, P: np.ndarray, ev: Evaluation, k: int = 0) -> list:
     """The first reason each seam point of placement ``k`` fails, or None where it is fine.
 
@@ -78,27 +85,14 @@ def point_failures(problem: Problem, P: np.ndarray, ev: Evaluation, k: int = 0) 
     depth = _cell_depth(problem, pts) if problem.cell.enabled else np.zeros(len(pts))
     out = []
     for i in range(problem.seam.n):
-        code, j, amount = int(ev.reason[k, i]), int(ev.reason_joint[k, i]) + 1, ev.reason_amount
-        amount = float(amount[k, i])
+        code, j = int(ev.reason[k, i]), int(ev.reason_joint[k, i]) + 1
         if code == UNREACHABLE:
             mm = 1e3 * _reach_gap(problem, P, i, int(ev.configuration[k]))
             item = {"reason": "unreachable", "by_mm": mm, "text": f"out of reach by {mm:.1f} mm"}
-        elif code == LIMIT:
-            deg = math.degrees(amount)
-            item = {
-                "reason": "joint limit",
-                "joint": j,
-                "by_deg": deg,
-                "text": f"q{j} past its limit by {deg:.2f}°",
-            }
-        elif code == JUMP:
-            deg = math.degrees(amount)
-            item = {
-                "reason": "jump",
-                "joint": j,
-                "step_deg": deg,
-                "text": f"q{j} jumps {deg:.1f}° from the previous point",
-            }
+        elif code in _JOINT_REASONS:
+            reason, key, text = _JOINT_REASONS[code]
+            deg = math.degrees(float(ev.reason_amount[k, i]))
+            item = {"reason": reason, "joint": j, key: deg, "text": text.format(j=j, deg=deg)}
         elif depth[i] > CELL_TOL:
             mm = 1e3 * depth[i]
             item = {
