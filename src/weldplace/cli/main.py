@@ -17,6 +17,7 @@ COMMANDS = {
     "evaluate": "weldplace.cli.evaluate:evaluate",
     "study": "weldplace.cli.study:study",
     "report": "weldplace.cli.report:report",
+    "view": "weldplace.cli.report:view",
     "landscape": "weldplace.cli.report:landscape",
     "directions": "weldplace.cli.directions:directions",
     "vibration": "weldplace.cli.vibration:vibration",

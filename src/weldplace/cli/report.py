@@ -22,7 +22,8 @@ def report(folder, as_json):
     (compensate --out) folder.
 
     One self-contained file: setup, best placement (P_w and the 4×4 matrix), weakest seam
-    points, statistics beside the paper's, and the figures embedded.
+    points, statistics beside the paper's, the figures embedded and the interactive 3D
+    cell view (as `weldplace view`; plotly.js inside, so the file is about 5 MB larger).
     """
     from weldplace.objective.spec import ProblemSpec
     from weldplace.report.html import build_report
@@ -35,6 +36,36 @@ def report(folder, as_json):
         return
     click.echo(f"report: {out}")
     click.echo(f"figures (PNG, SVG): {out.parent / 'figures'}/")
+
+
+@click.command(short_help="Interactive 3D view of a results folder (FOLDER/view.html).")
+@click.argument("folder", type=click.Path(exists=True, file_okay=False, path_type=Path))
+@json_option
+def view(folder, as_json):
+    """Write FOLDER/view.html: the cell in 3D that you can turn, zoom and scrub along
+    the weld, offline (plotly.js is inside the file, about 5 MB).
+
+    The robot is drawn with its links as solids (the robot file's collision capsules,
+    on a thin skeleton between joint origins) at the seam point the slider picks; the
+    fixture, floor, keep-out cylinder and obstacles; the seam coloured by S, by the
+    lateral deviation under the welding wrench [mm] or by the frequency margin [%];
+    hover a seam point for its index, S, L_e [N/µm], L_a2, L_a3 [m], deviation and
+    joint angles [°]. FOLDER: a run, study, pareto, compensate or positioner folder
+    (the positioner and the moving workpiece are drawn too), or a workspace map
+    (weldplace map --out); a map.json in a results folder is shown as a translucent
+    layer. `weldplace report FOLDER` embeds the same view.
+    """
+    import os
+
+    from weldplace.report.view import build_view
+
+    with compile_notice():
+        out = build_view(folder)
+    size = os.path.getsize(out)
+    if as_json:
+        emit_json({"view": str(out), "bytes": size})
+        return
+    click.echo(f"view: {out} ({size / 1e6:.1f} MB, opens offline in a browser)")
 
 
 @click.command(short_help="S_P and feasibility over two placement variables.")

@@ -92,6 +92,28 @@ class Positioner:
             "frame0": self.frame0.tolist(),
         }
 
+    @classmethod
+    def from_dict(cls, doc: dict) -> Positioner:
+        """The device from `to_dict` (a results file's record)."""
+        axes = doc["axes"]
+        return cls(
+            name=doc["name"],
+            axis_names=[a["name"] for a in axes],
+            mdh=[
+                [
+                    math.radians(a["alpha_deg"]),
+                    1e-3 * a["a_mm"],
+                    1e-3 * a["d_mm"],
+                    math.radians(a["offset_deg"]),
+                ]
+                for a in axes
+            ],
+            limits=np.radians([a["limits_deg"] for a in axes]),
+            max_speed=np.radians([a["max_speed_deg_s"] for a in axes]),
+            frame0=doc["frame0"],
+            source=doc.get("source", ""),
+        )
+
 
 def load_positioner(spec: str | Path = DEFAULT_POSITIONER) -> Positioner:
     """Load a built-in positioner by name or a positioner TOML file by path.

@@ -374,6 +374,51 @@ def _deflection(folder: Path, problem, P, img) -> list[str]:
     return out
 
 
+def _study(folder: Path):
+    """A study folder read back: stats, the case, its problem, the runs by method and the
+    best run."""
+    stats = _load(folder / "stats.json", ("plan", "methods"))
+    if stats.get("best_known") is None:  # no feasible run: strict JSON holds null
+        stats["best_known"] = float("nan")
+    plan = stats["plan"]
+    if not (
+        isinstance(plan, dict)
+        and isinstance(plan.get("runs"), int)
+        and 0 < plan["runs"] <= 10_000
+        and isinstance(plan.get("methods"), list)
+        and all(isinstance(m, str) for m in plan["methods"])
+    ):
+        raise StudyError(f"{folder / 'stats.json'}: damaged plan", _HINT)
+    spec, problem = _spec(folder / "stats.json", plan)
+    by_method = {
+        m: [_load(folder / "runs" / f"{m}-{k:03d}.json", _RUN_KEYS) for k in range(plan["runs"])]
+        for m in plan["methods"]
+    }
+    best = max(
+        (r for runs in by_method.values() for r in runs),
+        key=lambda r: -np.inf if r["S_P"] is None else r["S_P"],
+    )
+    return stats, spec, problem, by_method, best
+
+
+def study_best(folder: Path):
+    """The problem of a study folder, its best placement and a title for it."""
+    _stats, spec, problem, _by, best = _study(folder)
+    return (
+        problem,
+        best["placement"],
+        (f"{spec.seam}: best placement of the study ({best['method']}, seed {best['seed']})"),
+    )
+
+
+def interactive_section(folder: Path) -> str:
+    """The interactive 3D cell view of the folder (`report.view`), plotly.js inline."""
+    from weldplace.report.scene import scene_of
+    from weldplace.report.view import view_html
+
+    return "<h2>Interactive cell view</h2>" + view_html(scene_of(folder))
+
+
 def build_report(folder: str | Path) -> Path:
     """Write ``folder/report.html`` (and each figure as PNG and SVG in ``folder/figures``)
     for a run or study folder; return the report's path."""
@@ -385,29 +430,8 @@ def build_report(folder: str | Path) -> Path:
         return build_positioner_report(folder)
     img = _Figures(folder / "figures")
     if (folder / "stats.json").is_file() and (folder / "study.json").is_file():
-        stats = _load(folder / "stats.json", ("plan", "methods"))
-        if stats.get("best_known") is None:  # no feasible run: strict JSON holds null
-            stats["best_known"] = float("nan")
+        stats, spec, problem, by_method, best = _study(folder)
         plan = stats["plan"]
-        if not (
-            isinstance(plan, dict)
-            and isinstance(plan.get("runs"), int)
-            and 0 < plan["runs"] <= 10_000
-            and isinstance(plan.get("methods"), list)
-            and all(isinstance(m, str) for m in plan["methods"])
-        ):
-            raise StudyError(f"{folder / 'stats.json'}: damaged plan", _HINT)
-        spec, problem = _spec(folder / "stats.json", plan)
-        by_method = {
-            m: [
-                _load(folder / "runs" / f"{m}-{k:03d}.json", _RUN_KEYS) for k in range(plan["runs"])
-            ]
-            for m in plan["methods"]
-        }
-        best = max(
-            (r for runs in by_method.values() for r in runs),
-            key=lambda r: -np.inf if r["S_P"] is None else r["S_P"],
-        )
         title = f"Study: {', '.join(plan['methods'])} on {spec.seam}"
         body = [
             _setup(spec, problem),
@@ -455,6 +479,7 @@ def build_report(folder: str | Path) -> Path:
             "stats.json), a pareto folder (pareto.json), a positioner folder (positioner.json) "
             "nor a compensate folder (compensation.json)"
         )
+    body.append(interactive_section(folder))
     doc = (
         f'<!DOCTYPE html><html lang="en"><head><meta charset="utf-8"><title>'
         f"{html.escape(title)}</title><style>{CSS}</style></head><body>"

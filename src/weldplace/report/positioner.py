@@ -75,7 +75,7 @@ def _coordinated_modes(doc: dict, cols: dict, problem):
 def build_positioner_report(folder: Path) -> Path:
     """``folder/report.html`` for a positioner results folder; figures in ``figures/``."""
     from weldplace.positioner.files import RESULT_FILE, read_results
-    from weldplace.report.html import CSS, _f, _img, _table, modes_section
+    from weldplace.report.html import CSS, _f, _img, _table, interactive_section, modes_section
 
     doc, cols = read_results(folder)
     problem = problem_of(folder / RESULT_FILE, doc)
@@ -114,6 +114,7 @@ def build_positioner_report(folder: Path) -> Path:
     if problem.robot.has_inertia:  # natural frequencies of the coordinated weld (SPEC §11)
         body.append(modes_section(_coordinated_modes(doc, cols, problem), problem.spindle_rpm,
                                   lambda fig, cap, _name: _img(fig, cap)))  # fmt: skip
+    body.append(interactive_section(folder))
     title = f"Positioner linkage: {problem.seam.name} on {doc['positioner']}"
     page = (
         f'<!DOCTYPE html><html lang="en"><head><meta charset="utf-8"><title>{html.escape(title)}'
