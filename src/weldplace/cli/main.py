@@ -26,6 +26,7 @@ COMMANDS = {
     "robot": "weldplace.cli.robot:robot",
     "positioner": "weldplace.cli.positioner:positioner",
     "case": "weldplace.cli.case:case",
+    "map": "weldplace.cli.map:map_",
 }
 
 

@@ -119,8 +119,10 @@ def case_from_context():
     return None if ctx is None else ctx.meta.get(CASE_META)
 
 
-def problem_options(with_bounds: bool = True):
-    """Decorator adding the case options; `spec_from_options` turns them into a ProblemSpec."""
+def problem_options(with_bounds: bool = True, with_seam: bool = True):
+    """Decorator adding the case options; `spec_from_options` turns them into a ProblemSpec.
+    Without ``with_seam`` (a command that places its own point, like ``map``) the seam
+    options are left out and the spec keeps the default seam."""
 
     def deco(f):
         if with_bounds:
@@ -186,6 +188,8 @@ def problem_options(with_bounds: bool = True):
         )(f)
         f = torque_option(force_options(f))
         f = tilt_option(f)
+        if not with_seam:
+            return case_option(robot_option(f))
         f = click.option(
             "--seam-unit",
             type=click.Choice(["mm", "m"], case_sensitive=False),
@@ -216,6 +220,9 @@ def spec_from_options(opts: dict, with_free: bool = True) -> ProblemSpec:
     """Pop the case options from a command's keyword arguments and check them; with
     ``with_free``, at least one placement variable must be left to search."""
     o = {k: opts.pop(k) for k in _CASE_KEYS if k in opts}
+    o.setdefault("seam_spec", DEFAULT_SEAM)  # commands without seam options
+    o.setdefault("spacing", None)
+    o.setdefault("seam_unit", None)
     if o["spacing"] is not None and not (math.isfinite(o["spacing"]) and o["spacing"] > 0):
         raise click.BadParameter(f"must be > 0 mm, got {o['spacing']}", param_hint="--spacing")
     if not math.isfinite(o["tilt"]):

@@ -37,16 +37,21 @@ class Landscape:
     reason: np.ndarray  #: (ny, nx) index into REASONS
 
 
+def failure_reasons(ev) -> np.ndarray:
+    """``(m,)`` int8 index into `REASONS` for every placement of an `Evaluation` (with
+    per-point arrays): the first of `REASONS` that applies."""
+    out = np.zeros(len(ev.feasible), dtype=np.int8)
+    checks = [(ev.reason == code).any(axis=1) for code in (UNREACHABLE, LIMIT, JUMP)]
+    checks += [ev.cell_violation > CELL_TOL, (ev.reason == COLLISION).any(axis=1)]
+    for index in range(len(checks), 0, -1):  # the first that applies wins: write it last
+        out[checks[index - 1]] = index
+    out[ev.feasible] = 0
+    return out
+
+
 def failure_reason(ev, k: int) -> int:
     """Index into `REASONS` for placement ``k`` of an `Evaluation`."""
-    if ev.feasible[k]:
-        return 0
-    for code, index in ((UNREACHABLE, 1), (LIMIT, 2), (JUMP, 3)):
-        if np.any(ev.reason[k] == code):
-            return index
-    if ev.cell_violation[k] > CELL_TOL:
-        return 4
-    return 5 if np.any(ev.reason[k] == COLLISION) else 0
+    return int(failure_reasons(ev)[k])
 
 
 def landscape(
@@ -79,7 +84,7 @@ def landscape(
         P[:, ix], P[:, iy] = xs, yv
         ev = problem.evaluate(P)
         S[j] = np.where(ev.feasible, ev.S_P, np.nan)
-        reason[j] = [failure_reason(ev, k) for k in range(n)]
+        reason[j] = failure_reasons(ev)
         if progress is not None:
             progress(j + 1, n)
     return Landscape(var_x, var_y, xs, ys, np.asarray(base, dtype=float), S, reason)

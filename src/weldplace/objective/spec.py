@@ -71,14 +71,7 @@ class ProblemSpec:
             robot=load_robot(self.robot),
             seam=seam,
             force=WeldForce(self.F_d, self.F_r, self.F_l),
-            cell=Cell(
-                self.cell,
-                self.keepout_radius,
-                self.keepout_height,
-                obstacles=self.obstacles,
-                collision=self.collision,
-                collision_margin=self.collision_margin_mm * 1e-3,
-            ),
+            cell=self.make_cell(),
             configuration=self.configuration,
             bounds=Bounds(self.lower, self.upper),
             max_step_deg=self.max_step_deg,
@@ -86,6 +79,17 @@ class ProblemSpec:
             objective=self.objective,
             min_frequency_margin_pct=self.min_frequency_margin_pct,
             spindle_rpm=self.spindle_rpm,
+        )
+
+    def make_cell(self) -> Cell:
+        """The `Cell` this spec describes (SI units)."""
+        return Cell(
+            self.cell,
+            self.keepout_radius,
+            self.keepout_height,
+            obstacles=self.obstacles,
+            collision=self.collision,
+            collision_margin=self.collision_margin_mm * 1e-3,
         )
 
     def absolute(self) -> ProblemSpec:

@@ -1,0 +1,239 @@
+"""``weldplace map``: the workspace stability map (issue #14)."""
+
+from __future__ import annotations
+
+import io
+import math
+import shlex
+import sys
+from pathlib import Path
+
+import click
+
+from weldplace.cli.common import FINITE, compile_notice, emit_json, json_option, out_option
+from weldplace.cli.options import problem_options, spec_from_options
+from weldplace.io import write_bytes_atomic, write_csv_atomic, write_text_atomic
+from weldplace.objective.report import obstacle_shapes
+from weldplace.objective.workspace import (
+    DEFAULT_GRID,
+    DEFAULT_LEVEL,
+    GRID_RANGE,
+    PLANES,
+    REASONS,
+    map_doc,
+    map_problem,
+    map_text,
+    workspace_map,
+)
+from weldplace.robot.ik import CONFIGURATIONS
+from weldplace.stability.directions import FEEDS
+
+FILES = ("map.json", "map.csv", "map.png", "map.svg")
+CSV_COLUMNS = ("x_mm", "y_mm", "z_mm", "S", "reason", "configuration")
+
+
+def _range(name: str):
+    return click.option(
+        name,
+        type=FINITE,
+        nargs=2,
+        default=None,
+        metavar="LO HI",
+        help=f"Grid range of {'x' if name == '--u-range' else 'y (xy plane) or z (xz plane)'} "
+        "[m] (default: the robot's reach around its base, z from the floor).",
+    )
+
+
+@click.command(short_help="S over a plane of TCP positions: where the robot is stiff.")
+@click.option(
+    "--feed",
+    type=click.Choice(list(FEEDS)),
+    default="+x",
+    show_default=True,
+    help="Feed direction of the tool in the robot base frame.",
+)
+@click.option(
+    "--plane",
+    type=click.Choice(PLANES),
+    default="xy",
+    show_default=True,
+    help="xy: a horizontal plane at --z; xz: a vertical plane at --y.",
+)
+@click.option(
+    "--z",
+    "z_level",
+    type=FINITE,
+    default=None,
+    metavar="M",
+    help=f"Height of the xy plane [m] (default {DEFAULT_LEVEL['xy']:g}, the paper's bench).",
+)
+@click.option(
+    "--y",
+    "y_level",
+    type=FINITE,
+    default=None,
+    metavar="M",
+    help=f"y of the xz plane [m] (default {DEFAULT_LEVEL['xz']:g}, through the paper's bench).",
+)
+@_range("--u-range")
+@_range("--v-range")
+@click.option(
+    "--grid",
+    type=click.IntRange(*GRID_RANGE),
+    default=DEFAULT_GRID,
+    show_default=True,
+    metavar="N",
+    help=f"Grid points per side ({GRID_RANGE[0]} to {GRID_RANGE[1]}).",
+)
+@problem_options(with_bounds=False, with_seam=False)
+@out_option(
+    "Folder for map.json, map.csv, map.png and map.svg (created; files replaced).",
+    default=Path("map"),
+)
+@json_option
+def map_(feed, plane, z_level, y_level, u_range, v_range, grid, out_dir, as_json, **case):
+    """Workspace stability map: the stability index S at every TCP position of a plane
+    grid, for one tool orientation (tool axis vertical down, leaning --tilt toward the
+    feed), before any optimisation.
+
+    S = L_e / (1 + L_a) (the paper's Eq. 20): L_e the directional stiffness along the
+    welding force [N/µm], L_a the mean force arm about joints 2 and 3 [m]; larger is
+    stiffer and more stable. Each grid cell is evaluated exactly like a placement of a
+    one-point seam: IK in the configuration (--config auto: the best of 8), joint limits,
+    the cell (floor, keep-out cylinder, obstacles) and the arm/tool collision check.
+    Infeasible cells show why: out of reach, joint limit, cell, collision. The paper's
+    bench (0, -2.1, 0.7) m is marked with S of its four feeds (Section 3.3).
+
+    Writes (default folder ./map) map.json (grids, settings, bench, summary), map.csv (one
+    row per cell: TCP in mm, S, reason, configuration) and the figure map.png, map.svg.
+    """
+    if z_level is not None and plane != "xy":
+        raise click.BadParameter("sets the xy plane's height: use --y with --plane xz", "--z")
+    if y_level is not None and plane != "xz":
+        raise click.BadParameter("sets the xz plane's y: use --z with --plane xy", "--y")
+    for name, rng in (("--u-range", u_range), ("--v-range", v_range)):
+        if rng is not None and not rng[0] < rng[1]:
+            raise click.BadParameter(f"needs LO < HI, got {rng[0]:g} {rng[1]:g}", param_hint=name)
+    level = z_level if plane == "xy" else y_level
+    spec = spec_from_options(case, with_free=False)
+    show = sys.stderr.isatty() and not as_json
+    bar = click.progressbar(length=grid, label="map", file=sys.stderr) if show else None
+
+    def progress(done, _total):
+        if bar is not None:
+            bar.update(done - bar.pos)
+
+    with compile_notice():
+        m = workspace_map(
+            spec,
+            plane=plane,
+            level=level,
+            feed=feed,
+            u_range=u_range,
+            v_range=v_range,
+            n=grid,
+            progress=progress,
+        )
+    if bar is not None:
+        bar.render_finish()
+    doc = map_doc(m, map_command(m.settings))
+    figure = _figure_bytes(m, obstacle_shapes(map_problem(spec, feed)))
+    _write(out_dir, m, doc, figure)
+    summary = _summary(m, doc, out_dir)
+    if as_json:
+        emit_json(summary)
+        return
+    click.echo(
+        f"{doc['settings']['robot_name']}, feed {feed}, tilt {m.tilt_deg:g}°, {plane} plane at "
+        f"{'z' if plane == 'xy' else 'y'} = {m.level:g} m, {grid} × {grid} cells, "
+        f"{spec.configuration}"
+    )
+    click.echo(f"feasible   {100 * summary['feasible_fraction']:.1f} % of the grid")
+    if summary["S_max"] is not None:
+        x, y, z = summary["S_max_tcp_mm"]
+        click.echo(f"S max      {summary['S_max']:.4f} at TCP ({x:.0f}, {y:.0f}, {z:.0f}) mm")
+    bench = summary["bench_S"]
+    click.echo(
+        f"bench      S{feed} = "
+        + ("out of reach" if bench is None else f"{bench:.4f}")
+        + f" at (0, -2100, 700) mm{'' if m.bench['on_plane'] else ' (off this plane)'}"
+    )
+    click.echo("written    " + ", ".join(summary["files"]))
+
+
+def _summary(m, doc: dict, out_dir: Path) -> dict:
+    s = doc["summary"]
+    tcp = s["S_max_tcp_m"]
+    return {
+        "feasible_fraction": s["feasible_fraction"],
+        "S_max": s["S_max"],
+        "S_max_tcp_mm": None if tcp is None else [1e3 * c for c in tcp],
+        "bench_S": m.bench["S"][m.feed],
+        "bench": m.bench,
+        "counts": {name: int((m.reason == k).sum()) for k, name in REASONS.items()},
+        "settings": doc["settings"],
+        "files": [str(out_dir / f) for f in FILES],
+    }
+
+
+def map_command(s: dict) -> str:
+    """The command line that recomputes a map from its settings (obstacles, which only a
+    case file gives, are in settings.cell)."""
+    level = ["--z" if s["plane"] == "xy" else "--y", s["level_m"]]
+    args = ["--feed", s["feed"], "--tilt", s["tilt_deg"], "--plane", s["plane"], *level]
+    args += ["--u-range", *s["u_range_m"], "--v-range", *s["v_range_m"], "--grid", s["n"]]
+    args += ["--robot", s["robot"], "--config", s["configuration"]]
+    args += [x for k, v in zip(("--fd", "--fr", "--fl"), s["force_N"], strict=True) for x in (k, v)]
+    args += ["--torque", s["torque_Nm"]]
+    c = s["cell"]
+    if not c["cell"]:
+        args.append("--no-cell")
+    else:
+        args += ["--keepout-radius", c["keepout_radius"], "--keepout-height", c["keepout_height"]]
+        args += ["--no-collision"] if not c["collision"] else []
+        args += ["--collision-margin", c["collision_margin_mm"]]
+    return shlex.join(["weldplace", "map", *(a if isinstance(a, str) else repr(a) for a in args)])
+
+
+def _figure_bytes(m, obstacles) -> dict[str, bytes]:
+    """The figure rendered to memory first, so a failure writes nothing."""
+    from weldplace.plots.workspace import workspace_figure  # matplotlib: only when drawn
+
+    fig = workspace_figure(m, obstacles)
+    out = {}
+    for ext in ("png", "svg"):
+        buf = io.BytesIO()
+        fig.savefig(buf, format=ext, dpi=110)
+        out[ext] = buf.getvalue()
+    return out
+
+
+def _rows(m) -> list[dict]:
+    names = REASONS
+    tcp = 1e3 * m.tcps()
+    rows = []
+    for i in range(len(m.v)):
+        for j in range(len(m.u)):
+            S = float(m.S[i, j])
+            rows.append(
+                {
+                    "x_mm": float(tcp[i, j, 0]),
+                    "y_mm": float(tcp[i, j, 1]),
+                    "z_mm": float(tcp[i, j, 2]),
+                    "S": S if math.isfinite(S) else None,
+                    "reason": names[int(m.reason[i, j])],
+                    "configuration": CONFIGURATIONS[int(m.configuration[i, j])],
+                }
+            )
+    return rows
+
+
+def _write(out_dir: Path, m, doc: dict, figure: dict[str, bytes]) -> None:
+    """Every file of the folder, each written atomically once everything is computed."""
+    text = map_text(doc)
+    rows = _rows(m)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(out_dir / "map.json", text)
+    write_csv_atomic(out_dir / "map.csv", rows, CSV_COLUMNS)
+    for ext, data in figure.items():
+        write_bytes_atomic(out_dir / f"map.{ext}", lambda fh, data=data: fh.write(data))

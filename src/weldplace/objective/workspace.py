@@ -1,0 +1,395 @@
+"""The workspace stability map (issue #14): S over a grid of TCP positions, one tool
+orientation, before any optimisation.
+
+Each grid cell is a placement ``(x, y, z, 0, 0, 0)`` of a one-point seam (the point at the
+workpiece origin, normal +z so the tool axis points down, tangent the feed, the given
+tilt, no fixture), evaluated in one batch by the compiled kernel — the trick the
+positioner uses per seam point (`positioner.weld.Linkage.point_problems`). So IK, joint
+limits, configuration, the cell (floor, keep-out, obstacles) and the arm/tool collision
+check of a cell are exactly those of a placement. The reason codes are those of the
+placement landscape (`objective.landscape.failure_reasons`).
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from weldplace import __version__
+from weldplace.cell.obstacles import obstacle_to_dict
+from weldplace.errors import InputError, StudyError
+from weldplace.files import json_safe, load_json
+from weldplace.objective.landscape import REASONS as LANDSCAPE_REASONS
+from weldplace.objective.landscape import failure_reasons
+from weldplace.objective.problem import AUTO, Problem
+from weldplace.objective.spec import ProblemSpec
+from weldplace.robot.ik import CONFIGURATIONS
+from weldplace.robot.model import Robot, load_robot
+from weldplace.seams.seam import Seam
+from weldplace.stability.directions import BENCH_TCP, FEEDS, feed_directions
+from weldplace.stability.indices import WeldForce
+
+PLANES = ("xy", "xz")
+#: reason code → name, shared by map.json, map.csv, the figure and the command; the codes
+#: are those of `objective.landscape.REASONS` (the same order of precedence)
+REASONS = dict(enumerate(("ok", "unreachable", "joint limit", "joint jump", "cell", "collision")))
+#: the longer names, for a legend
+REASON_TEXT = dict(enumerate(LANDSCAPE_REASONS))
+OK_CODE = 0
+DEFAULT_GRID = 200
+GRID_RANGE = (2, 1000)
+#: the default xy plane's height and xz plane's y [m]: through the paper's bench
+DEFAULT_LEVEL = {"xy": BENCH_TCP[2], "xz": BENCH_TCP[1]}
+#: margin on the robot's reach for the default grid (relative)
+REACH_MARGIN = 0.10
+#: grid cells per kernel call (bounds the per-point arrays to a few MB)
+CHUNK_CELLS = 65_536
+KIND = "workspace_map"
+FORMAT_VERSION = 1
+_HINT = "rerun weldplace map to write it again"
+
+
+@dataclass(frozen=True, eq=False)
+class WorkspaceMap:
+    """S over a grid of TCP positions in the robot base frame for one tool orientation.
+
+    ``plane`` "xy" (``v`` is y, the plane at z = ``level``) or "xz" (``v`` is z, the plane
+    at y = ``level``); ``u (nu,)`` x [m], ``v (nv,)`` [m]; ``S (nv, nu)`` (NaN where
+    infeasible), ``reason (nv, nu)`` int8 codes of `REASONS`, ``configuration (nv, nu)``
+    int8 index into `CONFIGURATIONS` of the configuration kept; ``bench`` the paper's
+    four-direction bench (`bench_doc`); ``settings`` as map.json records them.
+    """
+
+    plane: str
+    level: float
+    feed: str
+    tilt_deg: float
+    u: np.ndarray
+    v: np.ndarray
+    S: np.ndarray
+    reason: np.ndarray
+    configuration: np.ndarray
+    bench: dict
+    settings: dict = field(default_factory=dict)
+
+    @property
+    def axes(self) -> tuple[str, str]:
+        return ("x", "y") if self.plane == "xy" else ("x", "z")
+
+    def tcp(self, i: int, j: int) -> np.ndarray:
+        """TCP ``(3,)`` [m] of grid cell ``S[i, j]`` (row ``i`` of ``v``, column ``j`` of ``u``)."""
+        u, v = float(self.u[j]), float(self.v[i])
+        return np.array([u, v, self.level] if self.plane == "xy" else [u, self.level, v])
+
+    def tcps(self) -> np.ndarray:
+        """TCPs ``(nv, nu, 3)`` [m] of every grid cell."""
+        U, V = np.meshgrid(self.u, self.v)
+        L = np.full_like(U, self.level)
+        return np.stack([U, V, L] if self.plane == "xy" else [U, L, V], axis=-1)
+
+    def summary(self) -> dict:
+        """Feasible fraction, the largest S and its TCP [m] (None where nothing is feasible)."""
+        ok = np.isfinite(self.S)
+        if not ok.any():
+            return {"feasible_fraction": 0.0, "S_max": None, "S_max_tcp_m": None}
+        i, j = np.unravel_index(np.nanargmax(self.S), self.S.shape)
+        return {
+            "feasible_fraction": float(ok.mean()),
+            "S_max": float(self.S[i, j]),
+            "S_max_tcp_m": self.tcp(i, j).tolist(),
+        }
+
+
+def point_seam(feed: str, tilt_deg: float) -> Seam:
+    """One seam point at the workpiece origin, normal +z (tool axis down), tangent ``feed``."""
+    if feed not in FEEDS:
+        raise InputError(f"feed must be one of {', '.join(FEEDS)}, got {feed!r}")
+    if not (math.isfinite(tilt_deg) and abs(tilt_deg) <= 45.0):
+        raise InputError(f"tilt must be a finite number within ±45°, got {tilt_deg}")
+    return Seam(
+        f"workspace point, feed {feed}",
+        [[0.0, 0.0, 0.0]],
+        [[0.0, 0.0, 1.0]],
+        [FEEDS[feed]],
+        math.radians(tilt_deg),
+    )
+
+
+def map_problem(spec: ProblemSpec, feed: str, robot: Robot | None = None) -> Problem:
+    """The one-point `Problem` of the map: ``spec``'s robot, force, torque, cell,
+    configuration and joint-step rule (its seam and bounds do not enter)."""
+    return Problem(
+        robot=load_robot(spec.robot) if robot is None else robot,
+        seam=point_seam(feed, spec.tilt_deg),
+        force=WeldForce(spec.F_d, spec.F_r, spec.F_l),
+        cell=spec.make_cell(),
+        configuration=spec.configuration,
+        max_step_deg=spec.max_step_deg,
+        torque=spec.torque_Nm,
+    )
+
+
+def default_ranges(robot: Robot, plane: str, tilt_deg: float = 0.0) -> tuple[tuple, tuple]:
+    """Grid ranges [m] that cover the robot's reach around joint 1's axis.
+
+    Horizontal reach of the TCP: a1 + a2 + hypot(a3, d4) to the wrist centre, plus the
+    flange and tool offsets the tilted tool axis turns sideways, plus `REACH_MARGIN`; the
+    xz plane's z runs from the floor (0) to the shoulder height d1 plus that reach.
+    """
+    a, d = robot.a, robot.d
+    tool = robot.tool[:3, 3]
+    along = abs(d[5]) + abs(tool[2])  # along the tool axis, vertical at tilt 0
+    reach = a[1] + a[2] + math.hypot(a[3], d[3]) + math.hypot(tool[0], tool[1])
+    reach = (1.0 + REACH_MARGIN) * (reach + along * math.sin(math.radians(abs(tilt_deg))))
+    x0, y0, z0 = robot.base[:3, 3]
+    u = (x0 - reach, x0 + reach)
+    if plane == "xy":
+        return u, (y0 - reach, y0 + reach)
+    return u, (0.0, z0 + d[0] + reach)
+
+
+def _check_range(rng, name: str) -> tuple[float, float]:
+    lo, hi = (float(x) for x in rng)
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+        raise InputError(f"{name} must be two finite numbers LO < HI [m], got [{lo}, {hi}]")
+    if max(abs(lo), abs(hi)) > 1e3:
+        raise InputError(f"{name} must lie within ±1000 m, got [{lo}, {hi}]")
+    return lo, hi
+
+
+def workspace_map(
+    spec: ProblemSpec,
+    *,
+    plane: str = "xy",
+    level: float | None = None,
+    feed: str = "+x",
+    u_range: tuple[float, float] | None = None,
+    v_range: tuple[float, float] | None = None,
+    n: int = DEFAULT_GRID,
+    progress=None,
+) -> WorkspaceMap:
+    """S over an ``n × n`` grid of TCP positions on ``plane`` at ``level`` [m].
+
+    ``spec`` gives robot, force, torque, tilt, cell and configuration ("auto": the best
+    feasible of the 8 at each cell). ``u_range`` (x) and ``v_range`` (y for "xy", z for
+    "xz") [m] default to `default_ranges`; ``level`` to `DEFAULT_LEVEL`. ``progress(done,
+    total)`` is called after each batch of grid rows.
+    """
+    if plane not in PLANES:
+        raise InputError(f"plane must be one of {', '.join(PLANES)}, got {plane!r}")
+    if not (isinstance(n, int | np.integer) and GRID_RANGE[0] <= n <= GRID_RANGE[1]):
+        raise InputError(f"grid must be an integer in [{GRID_RANGE[0]}, {GRID_RANGE[1]}], got {n}")
+    level = DEFAULT_LEVEL[plane] if level is None else float(level)
+    if not (math.isfinite(level) and abs(level) <= 1e3):
+        raise InputError(f"plane level must be a finite number within ±1000 m, got {level}")
+    robot = load_robot(spec.robot)
+    problem = map_problem(spec, feed, robot)
+    du, dv = default_ranges(robot, plane, spec.tilt_deg)
+    u = np.linspace(*_check_range(u_range or du, "u range (x)"), n)
+    v = np.linspace(*_check_range(v_range or dv, f"v range ({plane[1]})"), n)
+    m = WorkspaceMap(
+        plane=plane,
+        level=level,
+        feed=feed,
+        tilt_deg=float(spec.tilt_deg),
+        u=u,
+        v=v,
+        S=np.full((n, n), np.nan),
+        reason=np.zeros((n, n), np.int8),
+        configuration=np.zeros((n, n), np.int8),
+        bench={},
+        settings=_settings(spec, robot, plane, level, feed, n, u, v),
+    )
+    P = np.zeros((n * n, 6))
+    P[:, :3] = m.tcps().reshape(-1, 3)
+    S, reason, config = m.S.reshape(-1), m.reason.reshape(-1), m.configuration.reshape(-1)
+    rows = max(1, CHUNK_CELLS // n)
+    for r0 in range(0, n, rows):
+        a, b = r0 * n, min(n, r0 + rows) * n
+        ev = problem.evaluate(P[a:b])
+        S[a:b] = np.where(ev.feasible, ev.S_P, np.nan)
+        reason[a:b] = failure_reasons(ev)
+        config[a:b] = ev.configuration
+        if progress is not None:
+            progress(b // n, n)
+    m.bench.update(bench_doc(m, robot, problem.force, spec.configuration))
+    return m
+
+
+def bench_S(
+    robot: Robot, force: WeldForce, tilt_deg: float, configuration: str
+) -> dict[str, float | None]:
+    """S at the paper's bench `BENCH_TCP` for the four feeds (`feed_directions`; robot only,
+    no cell); None where out of reach or past a joint limit. "auto": the best of the 8."""
+    names = CONFIGURATIONS if configuration == AUTO else (configuration,)
+    out: dict[str, float | None] = dict.fromkeys(FEEDS)
+    for name in names:
+        try:
+            results = feed_directions(robot, BENCH_TCP, math.radians(tilt_deg), force, name)
+        except InputError:  # out of reach in this configuration
+            continue
+        for r in results:
+            S = float(r.indices.S)
+            if r.within_limits and (out[r.feed] is None or S > out[r.feed]):
+                out[r.feed] = S
+    return out
+
+
+def bench_doc(m: WorkspaceMap, robot: Robot, force: WeldForce, configuration: str) -> dict:
+    """The bench on the map: its TCP [m], S of the four feeds (`bench_S`) and ``on_plane``:
+    the plane passes within half a grid step of it and it lies inside the grid."""
+    half = 0.5 * min(m.u[1] - m.u[0], m.v[1] - m.v[0])
+    normal, in_v = (2, 1) if m.plane == "xy" else (1, 2)
+    inside = m.u[0] - half <= BENCH_TCP[0] <= m.u[-1] + half
+    inside &= m.v[0] - half <= BENCH_TCP[in_v] <= m.v[-1] + half
+    return {
+        "tcp_m": list(BENCH_TCP),
+        "S": bench_S(robot, force, m.tilt_deg, configuration),
+        "on_plane": bool(abs(m.level - BENCH_TCP[normal]) < half and inside),
+    }
+
+
+def _settings(spec: ProblemSpec, robot: Robot, plane, level, feed, n, u, v) -> dict:
+    return {
+        "plane": plane,
+        "level_m": level,
+        "feed": feed,
+        "tilt_deg": float(spec.tilt_deg),
+        "n": int(n),
+        "u_range_m": [float(u[0]), float(u[-1])],
+        "v_range_m": [float(v[0]), float(v[-1])],
+        "configuration": spec.configuration,
+        "robot": spec.robot,
+        "robot_name": robot.name,
+        "force_N": [spec.F_d, spec.F_r, spec.F_l],
+        "torque_Nm": spec.torque_Nm,
+        "cell": {
+            "cell": spec.cell,
+            "keepout_radius": spec.keepout_radius,
+            "keepout_height": spec.keepout_height,
+            "obstacles": [obstacle_to_dict(o) for o in spec.obstacles],
+            "collision": spec.collision,
+            "collision_margin_mm": spec.collision_margin_mm,
+        },
+        "max_step_deg": spec.max_step_deg,
+    }
+
+
+def _sig6(x: float) -> float | None:
+    return float(f"{x:.6g}") if math.isfinite(x) else None
+
+
+def map_doc(m: WorkspaceMap, command: str = "") -> dict:
+    """map.json of ``m``: settings, axes, grids (S to 6 significant digits, null where
+    infeasible), the reason and configuration tables, the bench and a summary."""
+    return {
+        "kind": KIND,
+        "version": __version__,
+        "format": FORMAT_VERSION,
+        "command": command,
+        "settings": m.settings,
+        "axes": list(m.axes),
+        "u_m": m.u.tolist(),
+        "v_m": m.v.tolist(),
+        "S": [[_sig6(x) for x in row] for row in m.S.tolist()],
+        "reason": m.reason.tolist(),
+        "reasons": {str(k): name for k, name in REASONS.items()},
+        "configuration": m.configuration.tolist(),
+        "configurations": list(CONFIGURATIONS),
+        "bench": m.bench,
+        "summary": m.summary(),
+    }
+
+
+def map_text(doc: dict) -> str:
+    """Strict JSON text of a `map_doc`: one grid row per line (a 200 × 200 map stays a few
+    hundred kB and readable), everything else indented."""
+    safe = json_safe(doc)
+    parts = []
+    for key, value in safe.items():
+        if key in ("S", "reason", "configuration"):
+            rows = ",\n    ".join(
+                json.dumps(r, separators=(",", ":"), allow_nan=False) for r in value
+            )
+            body = f"[\n    {rows}\n  ]"
+        elif key in ("u_m", "v_m"):
+            body = json.dumps(value, allow_nan=False)
+        else:
+            body = json.dumps(value, indent=2, allow_nan=False).replace("\n", "\n  ")
+        parts.append(f"  {json.dumps(key)}: {body}")
+    return "{\n" + ",\n".join(parts) + "\n}\n"
+
+
+def _fail(path, what: str):
+    raise StudyError(f"{path}: damaged map file: {what}", _HINT)
+
+
+def _grid(path, doc, key, nv, nu, kind):
+    """The ``(nv, nu)`` grid ``doc[key]``: numbers (or null for S) / integers."""
+    rows = doc.get(key)
+    if not (isinstance(rows, list) and len(rows) == nv):
+        _fail(path, f"{key} must be {nv} rows")
+    for r, row in enumerate(rows):
+        if not (isinstance(row, list) and len(row) == nu):
+            _fail(path, f"{key} row {r} must hold {nu} values")
+        for x in row:
+            ok = (
+                x is None or (isinstance(x, int | float) and not isinstance(x, bool))
+                if kind == "S"
+                else isinstance(x, int) and not isinstance(x, bool) and x in kind
+            )
+            if not ok or (kind == "S" and x is not None and not math.isfinite(x)):
+                _fail(path, f"{key} row {r} holds {x!r}")
+    if kind == "S":
+        return np.array([[np.nan if x is None else x for x in row] for row in rows], dtype=float)
+    return np.array(rows, dtype=np.int8)
+
+
+def _axis(path, doc, key) -> np.ndarray:
+    vals = doc.get(key)
+    if not (
+        isinstance(vals, list)
+        and len(vals) >= 2
+        and all(isinstance(x, int | float) and not isinstance(x, bool) for x in vals)
+        and all(math.isfinite(x) for x in vals)
+        and all(b > a for a, b in itertools.pairwise(vals))
+    ):
+        _fail(path, f"{key} must be at least 2 increasing finite numbers")
+    return np.array(vals, dtype=float)
+
+
+def read_map(path) -> WorkspaceMap:
+    """Read a map.json written by `map_doc`; a damaged or truncated file raises
+    `StudyError` naming the file and the field."""
+    doc = load_json(path, StudyError, "map file", _HINT)
+    if not isinstance(doc, dict) or doc.get("kind") != KIND:
+        _fail(path, f'kind is not "{KIND}"')
+    try:
+        s = doc["settings"]
+        plane, level, feed = s["plane"], s["level_m"], s["feed"]
+        tilt = s["tilt_deg"]
+        bench = doc["bench"]
+    except (KeyError, TypeError) as exc:
+        _fail(path, f"no {exc}")
+    if plane not in PLANES:
+        _fail(path, f"settings.plane {plane!r}")
+    if feed not in FEEDS:
+        _fail(path, f"settings.feed {feed!r}")
+    for name, x in (("settings.level_m", level), ("settings.tilt_deg", tilt)):
+        if not (isinstance(x, int | float) and math.isfinite(x)):
+            _fail(path, f"{name} {x!r}")
+    if doc.get("axes") != (["x", "y"] if plane == "xy" else ["x", "z"]):
+        _fail(path, f"axes {doc.get('axes')!r} do not fit plane {plane}")
+    if not isinstance(bench, dict):
+        _fail(path, "bench")
+    u, v = _axis(path, doc, "u_m"), _axis(path, doc, "v_m")
+    S = _grid(path, doc, "S", len(v), len(u), "S")
+    reason = _grid(path, doc, "reason", len(v), len(u), REASONS)
+    config = _grid(path, doc, "configuration", len(v), len(u), range(len(CONFIGURATIONS)))
+    if np.any(np.isfinite(S) != (reason == OK_CODE)):
+        _fail(path, "S and reason disagree (S is null exactly where the reason is not ok)")
+    return WorkspaceMap(plane, float(level), feed, float(tilt), u, v, S, reason, config, bench, s)
