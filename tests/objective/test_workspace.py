@@ -39,7 +39,8 @@ def _bench_grid(spec, feed, plane="xy"):
 
 
 @pytest.mark.parametrize(
-    "feed, tilt, plane", [("+x", 0.0, "xy"), ("-y", 0.0, "xy"), ("-x", 7.5, "xy"), ("+y", 7.5, "xz")]
+    "feed, tilt, plane",
+    [("+x", 0.0, "xy"), ("-y", 0.0, "xy"), ("-x", 7.5, "xy"), ("+y", 7.5, "xz")],
 )
 def test_bench_cell_equals_feed_directions(feed, tilt, plane):
     spec = ProblemSpec(tilt_deg=tilt)
@@ -136,9 +137,7 @@ def test_auto_is_the_best_fixed_configuration(plane):
     level = 0.0 if plane == "xz" else 1.2
     grid = {"plane": plane, "level": level, "n": 24}
     auto = workspace_map(ProblemSpec(configuration="auto"), **grid)
-    each = np.stack(
-        [workspace_map(ProblemSpec(configuration=c), **grid).S for c in CONFIGURATIONS]
-    )
+    each = np.stack([workspace_map(ProblemSpec(configuration=c), **grid).S for c in CONFIGURATIONS])
     fixed = each[CONFIGURATIONS.index(ProblemSpec().configuration)]
     ok = np.isfinite(fixed)
     assert ok.sum() > 50
@@ -177,9 +176,7 @@ def test_bad_arguments():
 
 
 def test_map_json_round_trip_and_damage(tmp_path):
-    m = workspace_map(
-        ProblemSpec(obstacles=(Box("b", (0.4, 0.4, 0.4), (0.0, -1.5, 0.7)),)), n=30
-    )
+    m = workspace_map(ProblemSpec(obstacles=(Box("b", (0.4, 0.4, 0.4), (0.0, -1.5, 0.7)),)), n=30)
     path = tmp_path / "map.json"
     path.write_text(map_text(map_doc(m, "weldplace map")))
     back = read_map(path)

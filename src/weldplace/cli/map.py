@@ -32,15 +32,15 @@ FILES = ("map.json", "map.csv", "map.png", "map.svg")
 CSV_COLUMNS = ("x_mm", "y_mm", "z_mm", "S", "reason", "configuration")
 
 
-def _range(name: str):
+def _range(name: str, what: str):
     return click.option(
         name,
         type=FINITE,
         nargs=2,
         default=None,
         metavar="LO HI",
-        help=f"Grid range of {'x' if name == '--u-range' else 'y (xy plane) or z (xz plane)'} "
-        "[m] (default: the robot's reach around its base, z from the floor).",
+        help=f"Grid range of {what} [m] (default: the robot's reach around its base"
+        + (", z from the floor up)." if "z" in what else ")."),
     )
 
 
@@ -75,8 +75,8 @@ def _range(name: str):
     metavar="M",
     help=f"y of the xz plane [m] (default {DEFAULT_LEVEL['xz']:g}, through the paper's bench).",
 )
-@_range("--u-range")
-@_range("--v-range")
+@_range("--u-range", "x")
+@_range("--v-range", "y (xy plane) or z (xz plane)")
 @click.option(
     "--grid",
     type=click.IntRange(*GRID_RANGE),
@@ -96,7 +96,7 @@ def map_(feed, plane, z_level, y_level, u_range, v_range, grid, out_dir, as_json
     grid, for one tool orientation (tool axis vertical down, leaning --tilt toward the
     feed), before any optimisation.
 
-    S = L_e / (1 + L_a) (the paper's Eq. 20): L_e the directional stiffness along the
+    S = L_e / (1 + L_a) (the paper's Eq. 17): L_e the directional stiffness along the
     welding force [N/µm], L_a the mean force arm about joints 2 and 3 [m]; larger is
     stiffer and more stable. Each grid cell is evaluated exactly like a placement of a
     one-point seam: IK in the configuration (--config auto: the best of 8), joint limits,
@@ -108,9 +108,11 @@ def map_(feed, plane, z_level, y_level, u_range, v_range, grid, out_dir, as_json
     row per cell: TCP in mm, S, reason, configuration) and the figure map.png, map.svg.
     """
     if z_level is not None and plane != "xy":
-        raise click.BadParameter("sets the xy plane's height: use --y with --plane xz", "--z")
+        raise click.BadParameter(
+            "sets the xy plane's height: use --y with --plane xz", param_hint="--z"
+        )
     if y_level is not None and plane != "xz":
-        raise click.BadParameter("sets the xz plane's y: use --z with --plane xy", "--y")
+        raise click.BadParameter("sets the xz plane's y: use --z with --plane xy", param_hint="--y")
     for name, rng in (("--u-range", u_range), ("--v-range", v_range)):
         if rng is not None and not rng[0] < rng[1]:
             raise click.BadParameter(f"needs LO < HI, got {rng[0]:g} {rng[1]:g}", param_hint=name)
