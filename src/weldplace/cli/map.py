@@ -210,32 +210,29 @@ def _figure_bytes(m, obstacles) -> dict[str, bytes]:
     return out
 
 
-def _rows(m) -> list[dict]:
-    names = REASONS
+def _rows(m):
+    """map.csv's rows, one per grid cell, as they are written (a 1000 × 1000 map would
+    not fit in memory as a list of dicts)."""
     tcp = 1e3 * m.tcps()
-    rows = []
     for i in range(len(m.v)):
         for j in range(len(m.u)):
             S = float(m.S[i, j])
-            rows.append(
-                {
-                    "x_mm": float(tcp[i, j, 0]),
-                    "y_mm": float(tcp[i, j, 1]),
-                    "z_mm": float(tcp[i, j, 2]),
-                    "S": S if math.isfinite(S) else None,
-                    "reason": names[int(m.reason[i, j])],
-                    "configuration": CONFIGURATIONS[int(m.configuration[i, j])],
-                }
-            )
-    return rows
+            yield {
+                "x_mm": float(tcp[i, j, 0]),
+                "y_mm": float(tcp[i, j, 1]),
+                "z_mm": float(tcp[i, j, 2]),
+                "S": S if math.isfinite(S) else None,
+                "reason": REASONS[int(m.reason[i, j])],
+                "configuration": CONFIGURATIONS[int(m.configuration[i, j])],
+            }
 
 
 def _write(out_dir: Path, m, doc: dict, figure: dict[str, bytes]) -> None:
-    """Every file of the folder, each written atomically once everything is computed."""
+    """Every file of the folder, each written atomically once the map, its JSON text and
+    the figure are computed (only the CSV's formatting runs while writing)."""
     text = map_text(doc)
-    rows = _rows(m)
     out_dir.mkdir(parents=True, exist_ok=True)
+    write_csv_atomic(out_dir / "map.csv", _rows(m), CSV_COLUMNS)
     write_text_atomic(out_dir / "map.json", text)
-    write_csv_atomic(out_dir / "map.csv", rows, CSV_COLUMNS)
     for ext, data in figure.items():
         write_bytes_atomic(out_dir / f"map.{ext}", lambda fh, data=data: fh.write(data))

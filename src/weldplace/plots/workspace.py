@@ -11,7 +11,7 @@ from weldplace.objective.workspace import OK_CODE, REASON_TEXT
 from weldplace.stability.directions import FEEDS
 
 #: fixed light greys of the infeasible reasons (codes of `REASONS`)
-GREYS = {1: "0.93", 2: "0.78", 3: "0.70", 4: "0.60", 5: "0.85"}
+GREYS = {1: "0.96", 2: "0.74", 3: "0.68", 4: "0.58", 5: "0.86"}
 
 
 def workspace_figure(m, obstacles=()) -> Figure:
@@ -21,7 +21,7 @@ def workspace_figure(m, obstacles=()) -> Figure:
     ``m`` is an `objective.workspace.WorkspaceMap`; axes in m.
     """
     s = m.settings
-    fig = Figure(figsize=(8.5, 7), layout="constrained")
+    fig = Figure(figsize=(9, 8.5), layout="constrained")
     ax = fig.add_subplot()
     codes = sorted(GREYS)
     bad = np.where(m.reason == OK_CODE, np.nan, m.reason.astype(float))
@@ -50,7 +50,7 @@ def workspace_figure(m, obstacles=()) -> Figure:
     handles.append(base)
     _cell(ax, m, s.get("cell", {}), obstacles, handles)
     _bench(ax, m, handles)
-    ax.legend(handles=handles, loc="upper right", fontsize=7, framealpha=0.85)
+    fig.legend(handles=handles, loc="outside lower center", ncols=3, fontsize=8)
     ax.set_xlabel("x [m]")
     ax.set_ylabel(f"{m.axes[1]} [m]")
     ax.set_aspect("equal")
@@ -121,11 +121,11 @@ def _bench(ax, m, handles) -> None:
         head += ", off this plane"
     ax.text(
         0.01,
-        0.01,
+        0.99,
         "\n".join([head, *lines]),
         transform=ax.transAxes,
         fontsize=7,
-        va="bottom",
+        va="top",
         family="monospace",
-        bbox={"fc": "white", "alpha": 0.85, "ec": "0.5"},
+        bbox={"fc": "white", "alpha": 0.9, "ec": "0.5"},
     )
