@@ -198,7 +198,7 @@ def test_missing_case_file(tmp_path):
 @pytest.mark.parametrize(
     "command",
     ["evaluate", "optimize", "study", "landscape", "directions", "compensate", "pareto",
-     "positioner", "modes"],
+     "positioner", "modes", "map"],
 )  # fmt: skip
 def test_every_case_command_takes_case(command):
     res = run(command, "--help")
