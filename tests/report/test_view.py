@@ -65,6 +65,14 @@ def positioner_folder(tmp_path_factory):
     return out
 
 
+@pytest.fixture(scope="module")
+def map_folder(tmp_path_factory):
+    out = tmp_path_factory.mktemp("view") / "map"
+    res = invoke("map", "--grid", "41", "--out", out)
+    assert res.exit_code == 0, res.output
+    return out
+
+
 def _columns(path):
     with open(path, newline="") as fh:
         rows = list(csv.DictReader(fh))
@@ -119,6 +127,26 @@ def test_positioner_scene_follows_the_workpiece(positioner_folder):
     S = pose_indices(problem.robot, _joints(col, problem.robot), problem.force).S
     np.testing.assert_allclose(S, col("S"), rtol=1e-6)
     assert any(b.group == "positioner" and b.frame == FACEPLATE for b in scene.bodies)
+
+
+def test_map_scene_stands_the_robot_on_the_stiffest_cell(map_folder, run_folder):
+    """A map folder alone: the robot's TCP at the map's largest S, with S there equal to
+    the map's; the map is a layer with holes where infeasible; in a run folder the map
+    becomes a layer over the run's scene."""
+    from weldplace.objective.workspace import read_map
+
+    m = read_map(map_folder / "map.json")
+    scene = scene_of(map_folder)
+    i, j = np.unravel_index(np.nanargmax(m.S), m.S.shape)
+    np.testing.assert_allclose(scene.frames[0, 7, :3, 3], m.tcp(i, j), atol=1e-9)
+    np.testing.assert_allclose(scene.points["S"][0], m.S[i, j], rtol=1e-5)
+    (layer,) = scene.layers
+    assert layer.S.shape == m.S.shape and np.isnan(layer.S).any() and "feed +x" in layer.label
+    assert "+x: 0.184" in layer.bench_text  # the paper's bench (SPEC §3: 0.1844)
+    run_map = run_folder.parent / "run-with-map"
+    shutil.copytree(run_folder, run_map)
+    shutil.copy(map_folder / "map.json", run_map / "map.json")
+    assert len(scene_of(run_map).layers) == 1 and scene_of(run_map).n == scene_of(run_folder).n
 
 
 def test_capsule_and_box_meshes():
@@ -283,3 +311,24 @@ def test_report_and_positioner_view_in_headless_chromium(
     page.screenshot(path=str(tmp_path / "positioner.png"))
     assert errors == []
     page.close()
+
+
+def test_map_view_in_headless_chromium(browser, map_folder, tmp_path):
+    """The map as a translucent layer: drawn without a console error, holes (NaN) where
+    the grid is infeasible."""
+    assert invoke("view", map_folder).exit_code == 0
+    page, errors, _s = _open(browser, map_folder / "view.html")
+    i = page.evaluate(
+        "document.getElementById('wpv-plot').data.findIndex(t => t.type === 'surface')"
+    )
+    assert i >= 0
+    assert page.evaluate("i => document.getElementById('wpv-plot').data[i].opacity", i) < 1
+    page.screenshot(path=str(tmp_path / "map.png"))
+    assert errors == []
+    page.close()
+    from weldplace.plots.view3d import view_figure
+
+    fig, _data = view_figure(scene_of(map_folder))
+    (surface,) = [t for t in fig.data if t.type == "surface"]
+    z = np.asarray(surface.z, dtype=float)
+    assert np.isnan(z).any() and np.nanmax(z) == pytest.approx(0.7)  # holes; the plane z

@@ -161,6 +161,7 @@ def map_(feed, plane, z_level, y_level, u_range, v_range, grid, out_dir, as_json
         + f" at (0, -2100, 700) mm{'' if m.bench['on_plane'] else ' (off this plane)'}"
     )
     click.echo("written    " + ", ".join(summary["files"]))
+    click.echo(f"3D view    weldplace view {out_dir} (the map as a translucent layer)")
 
 
 def _summary(m, doc: dict, out_dir: Path) -> dict:

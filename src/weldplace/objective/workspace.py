@@ -276,6 +276,7 @@ def _settings(spec: ProblemSpec, robot: Robot, plane, level, feed, n, u, v) -> d
             "collision_margin_mm": spec.collision_margin_mm,
         },
         "max_step_deg": spec.max_step_deg,
+        "problem": spec.to_dict(),  # the whole case, so the map can be redrawn (view)
     }
 
 

@@ -24,6 +24,8 @@ WORKPIECE = 8
 FACEPLATE = 9
 #: decimals kept for coordinates in the page [m]: 0.1 mm
 DECIMALS = 4
+#: most cells per side of a workspace map drawn as a layer (every k-th row and column)
+LAYER_CELLS = 100
 GROUPS = {
     "robot": "robot (links: collision capsules)",
     "workpiece": "fixture",
@@ -198,7 +200,7 @@ def view_figure(scene, height: int = 720):
                     "size": 3,
                     "color": colour,
                     **scale,
-                    "showscale": True,
+                    "showscale": scene.n > 1,
                     "colorbar": {"title": {"text": spec["label"]}, "len": 0.6},
                 },
             )
@@ -252,16 +254,18 @@ def _merged(bodies) -> list[list]:
 
 def _layer_traces(layer, go) -> list:
     """A workspace map as a translucent plane coloured by S, and its bench marker."""
-    U, V = np.meshgrid(layer.u, layer.v)
-    level = np.full_like(U, layer.level)
+    step = max(1, math.ceil(max(layer.S.shape) / LAYER_CELLS))  # the picture, not the data
+    U, V = np.meshgrid(layer.u[::step], layer.v[::step])
+    S = layer.S[::step, ::step].astype(np.float32)
+    level = np.where(np.isfinite(S), layer.level, np.nan)  # infeasible cells: holes
     x, y, z = (U, V, level) if layer.plane == "xy" else (U, level, V)
-    S = np.where(np.isfinite(layer.S), layer.S, np.nan)
+    x, y, z = (np.round(a, DECIMALS).astype(np.float32) for a in (x, y, z))
     out = [
         go.Surface(
-            x=np.round(x, DECIMALS),
-            y=np.round(y, DECIMALS),
-            z=np.round(z, DECIMALS),
-            surfacecolor=np.round(S, 5),
+            x=x,
+            y=y,
+            z=z,
+            surfacecolor=S,
             colorscale="Viridis",
             opacity=0.55,
             name=layer.label,

@@ -386,3 +386,56 @@ def scene_of(folder: Path) -> Scene:
     if (folder / MAP_FILE).is_file():
         scene.layers.append(map_layer(folder / MAP_FILE))
     return scene
+
+
+def _bench_text(m) -> str:
+    S = m.bench.get("S", {})
+    vals = ", ".join(
+        f"{f}: {'–' if S.get(f) is None else format(S[f], '.3f')}" for f in ("+x", "-x", "+y", "-y")
+    )
+    return f"the paper's bench, S {vals}"
+
+
+def map_layer(path: Path) -> Layer:
+    """A map file (`objective.workspace.read_map`) as a translucent layer."""
+    from weldplace.objective.workspace import read_map
+
+    m = read_map(path)
+    axis = "z" if m.plane == "xy" else "y"
+    label = f"S map: feed {m.feed}, tilt {m.tilt_deg:g}°, {axis} = {m.level:g} m"
+    return Layer(m.plane, m.level, m.u, m.v, m.S, label, tuple(m.bench["tcp_m"]), _bench_text(m))
+
+
+def map_scene(folder: Path) -> Scene:
+    """A map folder alone: the robot at the map's stiffest cell (the map's feed and tilt,
+    the configuration kept there) over the map drawn as a translucent layer."""
+    from dataclasses import replace
+
+    from weldplace.errors import StudyError
+    from weldplace.objective.spec import ProblemSpec
+    from weldplace.objective.workspace import map_problem, read_map
+    from weldplace.robot.ik import CONFIGURATIONS
+
+    m = read_map(folder / MAP_FILE)
+    try:
+        spec = ProblemSpec.from_dict(m.settings["problem"])
+    except (KeyError, TypeError, ValueError) as exc:
+        raise StudyError(f"{folder / MAP_FILE}: damaged map file: settings.problem: {exc}",
+                         "rerun weldplace map to write it again") from None  # fmt: skip
+    layer = map_layer(folder / MAP_FILE)
+    if not np.isfinite(m.S).any():
+        i, j = np.unravel_index(0, m.S.shape)
+    else:
+        i, j = np.unravel_index(np.nanargmax(m.S), m.S.shape)
+    spec = replace(spec, configuration=CONFIGURATIONS[int(m.configuration[i, j])])
+    problem = map_problem(spec, m.feed)
+    tcp = m.tcp(i, j)
+    where = ", ".join(f"{1e3 * c:.0f}" for c in tcp)
+    title = f"Workspace map, feed {m.feed}: the robot at the largest S, TCP ({where}) mm"
+    scene = placement_scene(problem, [*tcp, 0.0, 0.0, 0.0], title)
+    scene.layers.append(layer)
+    scene.notes.append(
+        "The map's plane shows S for this tool orientation at every TCP; gaps are "
+        "infeasible (out of reach, joint limit, cell or collision: see map.png)."
+    )
+    return scene

@@ -49,12 +49,16 @@ def view_html(scene) -> str:
         for k in data.get("colourings", {})
     )
     n, k0 = data["n"], data["start"]
-    controls = [
-        f'<button id="{IDS["play"]}" type="button">play</button>',
-        f'<label>seam point <input id="{IDS["slider"]}" type="range" min="0" max="{n - 1}" '
-        f'step="1" value="{k0}"></label> <span id="{IDS["label"]}"></span>',
-    ]
-    if options:
+    controls = (
+        [
+            f'<button id="{IDS["play"]}" type="button">play</button>',
+            f'<label>seam point <input id="{IDS["slider"]}" type="range" min="0" max="{n - 1}" '
+            f'step="1" value="{k0}"></label> <span id="{IDS["label"]}"></span>',
+        ]
+        if n > 1
+        else []
+    )
+    if options and n > 1:
         controls.append(
             f'<label>colour the seam by <select id="{IDS["colour"]}">{options}</select></label>'
         )
