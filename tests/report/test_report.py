@@ -105,7 +105,8 @@ class _Resources(HTMLParser):
         if tag == "img":
             self.imgs += 1
             self.srcs.append(a.get("src", ""))
-        if tag in ("link", "script") or (tag == "a" and a.get("href", "").startswith("http")):
+        external = tag == "link" or (tag == "script" and "src" in a)  # inline scripts are fine
+        if external or (tag == "a" and a.get("href", "").startswith("http")):
             self.links.append(tag)
 
 
@@ -114,7 +115,8 @@ def check_self_contained(path):
     p = _Resources()
     p.feed(text)
     assert p.imgs >= 3 and all(s.startswith("data:image/png;base64,") for s in p.srcs)
-    assert not p.links and not re.search(r"(src|href)=\"https?:", text)
+    markup = re.sub(r"<script>.*?</script>", "", text, flags=re.S)  # plotly.js names URLs
+    assert not p.links and not re.search(r"(src|href)=\"https?:", markup)
     return text
 
 
