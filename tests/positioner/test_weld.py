@@ -128,3 +128,13 @@ def test_linkage_needs_one_configuration(small):
 
     with pytest.raises(InputError, match="one configuration"):
         Linkage(replace(small.problem, configuration="auto"), small.positioner, BASE)
+
+
+def test_cell_code_is_apart_from_the_kernel_codes():
+    """A collision and a cell failure must not read alike in the no-path message."""
+    from weldplace.objective import kernel
+    from weldplace.positioner.weld import _REASON, CELL_CODE
+
+    codes = {kernel.OK, kernel.UNREACHABLE, kernel.LIMIT, kernel.JUMP, kernel.COLLISION}
+    assert CELL_CODE not in codes
+    assert set(_REASON) == codes - {kernel.OK} and "collision" in _REASON[kernel.COLLISION]

@@ -39,12 +39,14 @@ REFINE_TOL_DEG = 0.01
 MAX_GRID_BYTES = 2 * 2**30
 #: Slack on the speed limit [rad]: round-off of grid steps must not reject a legal move.
 SPEED_TOL = 1e-9
-#: code of a point that is reachable but puts the fixture or the point in the cell
-CELL_CODE = 4
+#: code of a point that is reachable but puts the fixture or the point in the cell (apart
+#: from the kernel's codes: a collision is `kernel.COLLISION`)
+CELL_CODE = max(kernel.OK, kernel.UNREACHABLE, kernel.LIMIT, kernel.JUMP, kernel.COLLISION) + 1
 _REASON = {
     kernel.UNREACHABLE: "out of reach",
     kernel.LIMIT: "past a joint limit",
     kernel.JUMP: "joint jump",
+    kernel.COLLISION: "arm or tool collision",
 }
 
 
