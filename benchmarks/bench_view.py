@@ -18,15 +18,6 @@ import tempfile
 import time
 from pathlib import Path
 
-ARGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-]
 # timestamps around Plotly.newPlot, read back after the load
 PROBE = (
     "window.__t0=performance.now();Plotly.newPlot(gd",
@@ -42,7 +33,7 @@ def main() -> None:
     args = ap.parse_args()
     from playwright.sync_api import sync_playwright
 
-    from weldplace.report.view import build_view
+    from weldplace.report.view import CHROMIUM_FLAGS, build_view
 
     tmp = Path(tempfile.mkdtemp())
     folder = args.folder
@@ -64,7 +55,7 @@ def main() -> None:
     print(f"write view.html       {write_s:.2f} s first, {rewrite_s:.2f} s again")
     total, scripts, draw, move = [], [], [], []
     with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=args.chromium, args=ARGS)
+        browser = p.chromium.launch(executable_path=args.chromium, args=list(CHROMIUM_FLAGS[1:]))
         for _ in range(args.repeat):
             page = browser.new_page(viewport={"width": 1400, "height": 1000})
             t0 = time.perf_counter()

@@ -12,6 +12,7 @@ from weldplace.cli.main import cli
 from weldplace.objective.landscape import REASONS, failure_reason, landscape
 from weldplace.objective.report import ellipsoid_at, placed_geometry, robot_chains
 from weldplace.objective.spec import ProblemSpec
+from weldplace.report.view import CHROMIUM_FLAGS
 
 BEST = np.array([1.54, 0.0, 0.5645, -0.4697, -35.67, -18.2])
 QUICK = ["--spacing", "40", "--budget", "600"]
@@ -199,17 +200,7 @@ def test_report_renders_in_headless_chromium(tmp_path):
     assert CliRunner().invoke(cli, ["optimize", *QUICK, "--out", str(out)]).exit_code == 0
     assert CliRunner().invoke(cli, ["report", str(out)]).exit_code == 0
     shot = tmp_path / "shot.png"
-    flags = [
-        "--headless",
-        "--no-sandbox",
-        "--disable-gpu",
-        "--disable-quic",
-        "--no-first-run",
-        "--disable-background-networking",
-        "--disable-component-update",
-        "--disable-sync",
-        f"--user-data-dir={tmp_path / 'profile'}",
-    ]
+    flags = [*CHROMIUM_FLAGS, f"--user-data-dir={tmp_path / 'profile'}"]
     dom = subprocess.run(
         [exe, *flags, "--dump-dom", (out / "report.html").as_uri()],
         capture_output=True,

@@ -16,6 +16,7 @@ from weldplace.cli.main import cli
 from weldplace.objective.spec import ProblemSpec
 from weldplace.plots.view3d import BOX_FACES, FACEPLATE, WORKPIECE, segment_mesh, transform
 from weldplace.report.scene import scene_of
+from weldplace.report.view import CHROMIUM_FLAGS
 from weldplace.robot.controller import model_angles
 from weldplace.robot.kinematics import fkine_all
 
@@ -34,43 +35,32 @@ POSITIONER = [
     "-117.1",
 ]
 MAX_VIEW_BYTES = 6_000_000
-ARGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-]
 
 
 def invoke(*args):
     return CliRunner().invoke(cli, [str(a) for a in args])
 
 
-@pytest.fixture(scope="module")
-def run_folder(tmp_path_factory):
-    out = tmp_path_factory.mktemp("view") / "run"
-    res = invoke("optimize", *QUICK, "--out", out)
+def _folder(factory, name, *args):
+    out = factory.mktemp("view") / name
+    res = invoke(*args, "--out", out)
     assert res.exit_code == 0, res.output
     return out
+
+
+@pytest.fixture(scope="module")
+def run_folder(tmp_path_factory):
+    return _folder(tmp_path_factory, "run", "optimize", *QUICK)
 
 
 @pytest.fixture(scope="module")
 def positioner_folder(tmp_path_factory):
-    out = tmp_path_factory.mktemp("view") / "pos"
-    res = invoke("positioner", *POSITIONER, "--out", out)
-    assert res.exit_code == 0, res.output
-    return out
+    return _folder(tmp_path_factory, "pos", "positioner", *POSITIONER)
 
 
 @pytest.fixture(scope="module")
 def map_folder(tmp_path_factory):
-    out = tmp_path_factory.mktemp("view") / "map"
-    res = invoke("map", "--grid", "41", "--out", out)
-    assert res.exit_code == 0, res.output
-    return out
+    return _folder(tmp_path_factory, "map", "map", "--grid", "41")
 
 
 def _columns(path):
@@ -191,7 +181,7 @@ def browser():
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as p:
-        b = p.chromium.launch(executable_path=exe, args=ARGS)
+        b = p.chromium.launch(executable_path=exe, args=list(CHROMIUM_FLAGS[1:]))
         yield b
         b.close()
 

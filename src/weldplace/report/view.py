@@ -24,6 +24,18 @@ IDS = {
     "colour": "wpv-colour",
     "play": "wpv-play",
 }
+#: flags for headless Chromium on a closed network (the browser tests, bench_view.py):
+#: without the background-networking ones it keeps trying Google's hosts
+CHROMIUM_FLAGS = (
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+)
 CSS = """
 .wpv-controls{display:flex;gap:1em;align-items:center;flex-wrap:wrap;margin:.4em 0}
 .wpv-controls input[type=range]{width:28em}#wpv-readout{font-size:.9em;min-height:7em}
