@@ -258,6 +258,10 @@ def test_view_in_headless_chromium(browser, run_folder, tmp_path, record_propert
         "i => document.getElementById('wpv-plot').data[i].marker.colorbar.title.text", seam
     )
     assert title == "|lateral deviation| [mm]"
+    scale = page.evaluate(
+        "i => document.getElementById('wpv-plot')._fullData[i].marker.colorscale", seam
+    )
+    assert scale[0][1] == "rgb(0,104,55)"  # green at the smallest deviation (RdYlGn reversed)
     hover = page.evaluate("i => document.getElementById('wpv-plot').data[i].text", seam)
     assert len(hover) == scene.n
     q = " ".join(f"{v:.1f}" for v in scene.points["q_deg"][k])

@@ -115,6 +115,8 @@ def hover_texts(scene) -> list[str]:
 
 
 def _colour_spec(label: str, values: np.ndarray, higher_better: bool) -> dict:
+    from plotly.colors import get_colorscale
+
     finite = values[np.isfinite(values)]
     lo, hi = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
     if hi <= lo:
@@ -122,7 +124,8 @@ def _colour_spec(label: str, values: np.ndarray, higher_better: bool) -> dict:
     return {
         "label": label,
         "values": _r(values),
-        "colorscale": "RdYlGn" if higher_better else "RdYlGn_r",
+        # explicit stops: plotly.js knows no "_r" names, and the page restyles with these
+        "colorscale": get_colorscale("RdYlGn" if higher_better else "RdYlGn_r"),
         "cmin": lo,
         "cmax": hi,
     }
