@@ -16,6 +16,27 @@ from pathlib import Path
 from weldplace.files import file_mode
 
 
+def check_targets(paths: Iterable, dirs: Iterable = ()) -> None:
+    """Refuse, before anything is written, a target file that is a directory (or a
+    target directory in ``dirs`` that is a file): naming it, not a temporary file."""
+    from weldplace.errors import InputError
+
+    dirs = {Path(d) for d in dirs}
+    for p in map(Path, paths):
+        if p in dirs and p.exists() and not p.is_dir():
+            raise InputError(f"{p}: is a file, not a folder", "move it away and try again")
+        if p not in dirs and p.is_dir():
+            raise InputError(f"{p}: is a folder, not a file", "move it away and try again")
+
+
+def _replace(tmp: str, path: Path) -> None:
+    """`os.replace` whose error names the target, not the temporary file."""
+    try:
+        os.replace(tmp, path)
+    except OSError as exc:
+        raise OSError(exc.errno, exc.strerror, str(path)) from None
+
+
 def write_atomic(path: str | Path, write: Callable) -> None:
     """Call ``write(fh)`` on a temporary file beside ``path``, then rename it into place."""
     path = Path(path)
@@ -24,7 +45,7 @@ def write_atomic(path: str | Path, write: Callable) -> None:
         with os.fdopen(fd, "w", newline="", encoding="utf-8") as fh:
             write(fh)
         os.chmod(tmp, file_mode())  # mkstemp makes 0600; colleagues share results folders
-        os.replace(tmp, path)
+        _replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
@@ -39,7 +60,7 @@ def write_bytes_atomic(path: str | Path, write: Callable) -> None:
         with os.fdopen(fd, "wb") as fh:
             write(fh)
         os.chmod(tmp, file_mode())
-        os.replace(tmp, path)
+        _replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
@@ -53,7 +74,7 @@ def copy_file_atomic(src: str | Path, dst: str | Path) -> None:
     try:
         shutil.copyfile(src, tmp)
         os.chmod(tmp, file_mode())
-        os.replace(tmp, dst)
+        _replace(tmp, dst)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise

@@ -199,6 +199,9 @@ def test_map_json_round_trip_and_damage(tmp_path):
         (text.replace('"reason": [\n    [1', '"reason": [\n    [9', 1), "reason row 0"),
         (text.replace('"plane": "xy"', '"plane": "yz"'), "plane"),
         ("", "empty"),
+        (text.replace('"tcp_m": [', '"tcp_m": [1e9, ', 1), "bench.tcp_m"),
+        (text.replace('"on_plane": true', '"on_plane": 1', 1), "bench.on_plane"),
+        (text.replace('"tilt_deg": 0.0', '"tilt_deg": 1e300', 1), "tilt_deg"),
     ]:
         path.write_text(damaged)
         with pytest.raises(StudyError, match=field) as exc:

@@ -6,6 +6,7 @@ import csv
 import json
 import shutil
 import time
+from importlib.resources import files
 
 import numpy as np
 import pytest
@@ -326,3 +327,87 @@ def test_map_view_in_headless_chromium(browser, map_folder, tmp_path):
     (surface,) = [t for t in fig.data if t.type == "surface"]
     z = np.asarray(surface.z, dtype=float)
     assert np.isnan(z).any() and np.nanmax(z) == pytest.approx(0.7)  # holes; the plane z
+
+
+def test_failure_text_from_user_files_is_escaped():
+    """An obstacle name reaches the hover and the readout as text, never as markup."""
+    from weldplace.plots.view3d import hover_texts
+    from weldplace.report.scene import Scene
+
+    n = 2
+    points = {k: np.ones(n) for k in ("s_mm", "S", "L_e", "L_a2", "L_a3")}
+    points |= {"dev_lateral_mm": np.ones(n), "dev_norm_mm": np.ones(n)}
+    points |= {"margin_pct": np.full(n, np.nan), "q_deg": np.zeros((n, 6))}
+    points["reason"] = ["", "collision: link 2 with obstacle '<img src=x onerror=alert(1)>'"]
+    scene = Scene("t", np.zeros((n, 9, 4, 4)), [], np.zeros((n, 3)), points, {})
+    text = hover_texts(scene)[1]
+    assert "<img" not in text and "&lt;img src=x onerror=alert(1)&gt;" in text
+
+
+def test_results_that_no_longer_match_their_inputs_are_refused(tmp_path, positioner_folder):
+    """A robot file edited after the run, a positioner points file edited by hand, two
+    results in one folder: refused or resolved as the report does, nothing written."""
+    from weldplace.report.html import folder_kind
+
+    robot = tmp_path / "robot.toml"
+    shutil.copy(files("weldplace.robot").joinpath("data/fsw-heavy.toml"), robot)
+    run = tmp_path / "run"
+    res = invoke("optimize", *QUICK, "--robot", robot, "--out", run)
+    assert res.exit_code == 0, res.output
+    robot.write_text(robot.read_text().replace("a = 1300.0", "a = 1400.0", 1))
+    for command in ("view", "report"):
+        line = assert_clean_error(invoke(command, run, "--json"))
+        assert "robot.toml has changed since the result was written" in line
+    assert not (run / "view.html").exists() and not (run / "figures").exists()
+
+    pos = tmp_path / "pos"
+    shutil.copytree(positioner_folder, pos)
+    for name in ("view.html", "report.html"):
+        (pos / name).unlink(missing_ok=True)
+    shutil.rmtree(pos / "figures", ignore_errors=True)
+    rows = list(csv.DictReader(open(pos / "points.csv", newline="")))
+    rows[3]["q1_deg"] = str(float(rows[3]["q1_deg"]) + 20.0)
+    with open(pos / "points.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    for command in ("view", "report"):
+        line = assert_clean_error(invoke(command, pos, "--json"))
+        assert "line 5: q1..q6 put the tool" in line and "mm from seam point 4" in line
+    assert not (pos / "figures").exists() and not (pos / "view.html").exists()
+
+    both = tmp_path / "both"
+    both.mkdir()
+    for name in ("pareto.json", "compensation.json"):
+        (both / name).write_text("{}")
+    assert folder_kind(both) == "pareto"  # the report and the view agree on what to draw
+    assert "pareto" in assert_clean_error(invoke("view", both, "--json")).lower()
+
+
+def test_unreachable_point_hides_the_arm(browser, run_folder, tmp_path):
+    """Where the robot cannot reach a seam point the arm and the point marker disappear,
+    rather than staying at the last point it reached."""
+    far = tmp_path / "far"
+    shutil.copytree(run_folder, far)
+    doc = json.loads((far / "result.json").read_text())
+    doc["placement"][0] = 3.55  # the far end of the seam leaves the reach
+    (far / "result.json").write_text(json.dumps(doc))
+    scene = scene_of(far)
+    lost = np.flatnonzero(~np.isfinite(scene.frames).all(axis=(1, 2, 3)))
+    kept = np.flatnonzero(np.isfinite(scene.frames).all(axis=(1, 2, 3)))
+    assert lost.size and kept.size
+    assert invoke("view", far).exit_code == 0
+    page, errors, _s = _open(browser, far / "view.html")
+    visible = "document.getElementById('wpv-plot').data.map(t => t.visible !== false)"
+    arm = [0, page.evaluate("document.getElementById('wpv-plot').data.length") - 1]
+    _move(page, int(lost[0]))
+    shown = page.evaluate(visible)
+    assert not shown[arm[0]] and not shown[arm[1]]  # the arm and the marker
+    assert "cannot reach this point" in page.inner_text("#wpv-readout")
+    _move(page, int(kept[0]))
+    shown = page.evaluate(visible)
+    assert shown[arm[0]] and shown[arm[1]]
+    page.evaluate("window.wpv.setPoint('abc')")  # not a number: ignored
+    assert page.evaluate("window.wpv.current()") == int(kept[0])
+    assert errors == []
+    page.close()

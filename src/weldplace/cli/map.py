@@ -12,7 +12,7 @@ import click
 
 from weldplace.cli.common import FINITE, compile_notice, emit_json, json_option, out_option
 from weldplace.cli.options import problem_options, spec_from_options
-from weldplace.io import write_bytes_atomic, write_csv_atomic, write_text_atomic
+from weldplace.io import check_targets, write_bytes_atomic, write_csv_atomic, write_text_atomic
 from weldplace.objective.report import obstacle_shapes
 from weldplace.objective.workspace import (
     DEFAULT_GRID,
@@ -232,6 +232,7 @@ def _write(out_dir: Path, m, doc: dict, figure: dict[str, bytes]) -> None:
     """Every file of the folder, each written atomically once the map, its JSON text and
     the figure are computed (only the CSV's formatting runs while writing)."""
     text = map_text(doc)
+    check_targets([out_dir, *(out_dir / f for f in FILES)], dirs=(out_dir,))
     out_dir.mkdir(parents=True, exist_ok=True)
     write_csv_atomic(out_dir / "map.csv", _rows(m), CSV_COLUMNS)
     write_text_atomic(out_dir / "map.json", text)

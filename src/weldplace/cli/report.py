@@ -18,8 +18,8 @@ from weldplace.cli.options import problem_options, spec_from_options
 @json_option
 def report(folder, as_json):
     """Write FOLDER/report.html for a run (optimize --out), a study (study --out), a
-    Pareto front (pareto --out), a positioner (positioner --out) or a compensated path
-    (compensate --out) folder.
+    Pareto front (pareto --out), a positioner (positioner --out), a compensated path
+    (compensate --out) or a workspace map (map --out) folder.
 
     One self-contained file: setup, best placement (P_w and the 4×4 matrix), weakest seam
     points, statistics beside the paper's, the figures embedded and the interactive 3D
@@ -31,11 +31,13 @@ def report(folder, as_json):
     with compile_notice():  # load (or, the first time, compile) the objective
         ProblemSpec().build().evaluate(np.zeros(6))
     out = build_report(folder)
+    figures = out.parent / "figures"
     if as_json:
-        emit_json({"report": str(out), "figures": str(out.parent / "figures")})
+        emit_json({"report": str(out), "figures": str(figures) if figures.is_dir() else None})
         return
     click.echo(f"report: {out}")
-    click.echo(f"figures (PNG, SVG): {out.parent / 'figures'}/")
+    if figures.is_dir():
+        click.echo(f"figures (PNG, SVG): {figures}/")
 
 
 @click.command(short_help="Interactive 3D view of a results folder (FOLDER/view.html).")

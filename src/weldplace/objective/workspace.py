@@ -49,6 +49,8 @@ REACH_MARGIN = 0.10
 #: grid cells per kernel call (bounds the per-point arrays to a few MB)
 CHUNK_CELLS = 65_536
 KIND = "workspace_map"
+#: largest |S| a map file may hold: beyond it the file was not written by weldplace
+MAX_S = 1e6
 FORMAT_VERSION = 1
 _HINT = "rerun weldplace map to write it again"
 
@@ -343,7 +345,7 @@ def _grid(path, doc, key, nv, nu, kind):
                 if kind == "S"
                 else isinstance(x, int) and not isinstance(x, bool) and x in kind
             )
-            if not ok or (kind == "S" and x is not None and not math.isfinite(x)):
+            if not ok or (kind == "S" and x is not None and not abs(x) <= MAX_S):
                 _fail(path, f"{key} row {r} holds {x!r}")
     if kind == "S":
         return np.array([[np.nan if x is None else x for x in row] for row in rows], dtype=float)
@@ -363,6 +365,27 @@ def _axis(path, doc, key) -> np.ndarray:
     return np.array(vals, dtype=float)
 
 
+def _check_bench(path, bench) -> None:
+    """``bench``: ``tcp_m`` 3 finite numbers [m], ``S`` per feed a number or null,
+    ``on_plane`` true or false."""
+
+    def num(x, lim):
+        return isinstance(x, int | float) and not isinstance(x, bool) and abs(x) <= lim
+
+    if not isinstance(bench, dict):
+        _fail(path, "bench must be an object")
+    tcp, S = bench.get("tcp_m"), bench.get("S")
+    if not (isinstance(tcp, list) and len(tcp) == 3 and all(num(x, 1e3) for x in tcp)):
+        _fail(path, "bench.tcp_m must be 3 finite numbers within ±1000 m")
+    if not (isinstance(S, dict) and set(S) == set(FEEDS)):
+        _fail(path, f"bench.S must give {', '.join(FEEDS)}")
+    for f, x in S.items():
+        if not (x is None or num(x, MAX_S)):
+            _fail(path, f"bench.S[{f}] {x!r}")
+    if not isinstance(bench.get("on_plane"), bool):
+        _fail(path, "bench.on_plane must be true or false")
+
+
 def read_map(path) -> WorkspaceMap:
     """Read a map.json written by `map_doc`; a damaged or truncated file raises
     `StudyError` naming the file and the field."""
@@ -374,8 +397,10 @@ def read_map(path) -> WorkspaceMap:
         plane, level, feed = s["plane"], s["level_m"], s["feed"]
         tilt = s["tilt_deg"]
         bench = doc["bench"]
-    except (KeyError, TypeError) as exc:
-        _fail(path, f"no {exc}")
+    except KeyError as exc:
+        _fail(path, f"no {exc} field")
+    except TypeError:
+        _fail(path, "settings is not an object")
     if plane not in PLANES:
         _fail(path, f"settings.plane {plane!r}")
     if feed not in FEEDS:
@@ -385,8 +410,9 @@ def read_map(path) -> WorkspaceMap:
             _fail(path, f"{name} {x!r}")
     if doc.get("axes") != (["x", "y"] if plane == "xy" else ["x", "z"]):
         _fail(path, f"axes {doc.get('axes')!r} do not fit plane {plane}")
-    if not isinstance(bench, dict):
-        _fail(path, "bench")
+    if abs(level) > 1e3 or abs(tilt) > 45.0:
+        _fail(path, "settings.level_m beyond ±1000 m or settings.tilt_deg beyond ±45°")
+    _check_bench(path, bench)
     u, v = _axis(path, doc, "u_m"), _axis(path, doc, "v_m")
     S = _grid(path, doc, "S", len(v), len(u), "S")
     reason = _grid(path, doc, "reason", len(v), len(u), REASONS)

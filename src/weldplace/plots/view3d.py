@@ -8,6 +8,7 @@ poses. Nothing here computes a pose; it only transforms and styles.
 
 from __future__ import annotations
 
+import html
 import math
 
 import numpy as np
@@ -28,6 +29,7 @@ DECIMALS = 4
 LAYER_CELLS = 100
 GROUPS = {
     "robot": "robot (links: collision capsules)",
+    "skeleton": "robot (joint skeleton: no [collision] in the robot file)",
     "workpiece": "fixture",
     "positioner": "positioner (schematic)",
     "cell": "floor, keep-out, obstacles",
@@ -108,8 +110,8 @@ def hover_texts(scene) -> list[str]:
         if math.isfinite(p["margin_pct"][i]):
             lines.append(f"frequency margin {p['margin_pct'][i]:.1f} %")
         lines.append(f"q1..q6 = {q} °")
-        if p["reason"][i]:
-            lines.append(f"<b>{p['reason'][i]}</b>")
+        if p["reason"][i]:  # names from user files (obstacles): text, never markup
+            lines.append(f"<b>{html.escape(p['reason'][i])}</b>")
         out.append("<br>".join(lines))
     return out
 
@@ -175,7 +177,8 @@ def view_figure(scene, height: int = 720):
         shown.add(group)
         parts = [{"frame": b.frame, "v": _r(b.verts)} for b in bodies if b.frame >= 0]
         if parts:
-            moving.append({"trace": len(traces) - 1, "parts": parts})
+            arm = group in ("robot", "skeleton")  # hidden where the robot cannot reach
+            moving.append({"trace": len(traces) - 1, "parts": parts, "arm": arm})
     data = {"n": scene.n, "start": k0, "moving": moving}
     data["frames"] = [
         _r(np.concatenate([F[:, :3, :3].reshape(-1, 9), F[:, :3, 3]], axis=1))
@@ -259,26 +262,30 @@ def _layer_traces(layer, go) -> list:
     """A workspace map as a translucent plane coloured by S, and its bench marker."""
     step = max(1, math.ceil(max(layer.S.shape) / LAYER_CELLS))  # the picture, not the data
     U, V = np.meshgrid(layer.u[::step], layer.v[::step])
-    S = layer.S[::step, ::step].astype(np.float32)
+    S = layer.S[::step, ::step]
     level = np.where(np.isfinite(S), layer.level, np.nan)  # infeasible cells: holes
     x, y, z = (U, V, level) if layer.plane == "xy" else (U, level, V)
     x, y, z = (np.round(a, DECIMALS).astype(np.float32) for a in (x, y, z))
-    out = [
-        go.Surface(
-            x=x,
-            y=y,
-            z=z,
-            surfacecolor=S,
-            colorscale="Viridis",
-            opacity=0.55,
-            name=layer.label,
-            showlegend=True,
-            showscale=True,
-            hovertemplate=f"{layer.label}<br>x %{{x:.3f}} m, "
-            "y %{y:.3f} m, z %{z:.3f} m<br>S = %{surfacecolor:.4f}<extra></extra>",
-            colorbar={"title": {"text": "S (map)"}, "x": -0.02, "len": 0.5},
-        )
-    ]
+    out = (
+        []
+        if not np.isfinite(S).any()
+        else [
+            go.Surface(
+                x=x,
+                y=y,
+                z=z,
+                surfacecolor=S,
+                colorscale="Viridis",
+                opacity=0.55,
+                name=layer.label,
+                showlegend=True,
+                showscale=True,
+                hovertemplate=f"{layer.label}<br>x %{{x:.3f}} m, "
+                "y %{y:.3f} m, z %{z:.3f} m<br>S = %{surfacecolor:.4f}<extra></extra>",
+                colorbar={"title": {"text": "S (map)"}, "x": -0.02, "y": 0.3, "len": 0.45},
+            )
+        ]
+    )
     if layer.bench_tcp is not None:
         b = layer.bench_tcp
         out.append(

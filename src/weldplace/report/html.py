@@ -11,10 +11,10 @@ from pathlib import Path
 import numpy as np
 
 from weldplace import __version__
-from weldplace.cell.placement import UNITS, VARIABLES, placement_pose
+from weldplace.cell.placement import UNITS, VARIABLES, check_placement, placement_pose
 from weldplace.errors import InputError, StudyError, WeldplaceError
-from weldplace.files import load_json
-from weldplace.io import write_text_atomic
+from weldplace.files import load_json, sha256_file
+from weldplace.io import check_targets, write_bytes_atomic, write_text_atomic
 from weldplace.objective.problem import Problem
 from weldplace.objective.report import (
     ellipsoid_at,
@@ -45,19 +45,29 @@ text-align:right}th{background:#f3f3f3}td.l,th.l{text-align:left}img{max-width:1
 
 
 class _Figures:
-    """Embeds figures in the page and saves each as PNG and SVG in ``folder``."""
+    """Embeds figures in the page and keeps each as PNG and SVG for ``folder``; `write`
+    saves them once the whole page is built, so a failure leaves nothing behind."""
 
     def __init__(self, folder: Path):
         self.folder = folder
         self.saved: list[str] = []
+        self._pending: list[tuple[Path, bytes]] = []
 
     def __call__(self, fig, alt: str, name: str) -> str:
-        self.folder.mkdir(parents=True, exist_ok=True)
         for ext in ("png", "svg"):
-            path = self.folder / f"{name}.{ext}"
-            fig.savefig(path, dpi=110)
-            self.saved.append(str(path))
+            buf = io.BytesIO()
+            fig.savefig(buf, format=ext, dpi=110)
+            self._pending.append((self.folder / f"{name}.{ext}", buf.getvalue()))
         return _img(fig, alt)
+
+    def write(self) -> None:
+        if not self._pending:
+            return
+        self.folder.mkdir(parents=True, exist_ok=True)
+        for path, data in self._pending:
+            write_bytes_atomic(path, lambda fh, data=data: fh.write(data))
+            self.saved.append(str(path))
+        self._pending.clear()
 
 
 def _img(fig, alt: str) -> str:
@@ -198,7 +208,7 @@ def _placement_section(problem, record: dict, heading: str, img) -> str:
             "cell",
         )
     )
-    if problem.robot.has_inertia and np.isfinite(S).any():  # natural frequencies (issue #13)
+    if problem.robot.has_inertia and ev.point_ok[0].any():  # natural frequencies (issue #13)
         from weldplace.modes.seam import seam_modes
 
         parts.append(modes_section(seam_modes(problem, P), problem.spindle_rpm, img))
@@ -352,6 +362,11 @@ def _load(path: Path, keys, hint: str = _HINT) -> dict:
     bad = malformed_fields(doc) if "placement" in keys else []
     if bad:
         raise StudyError(f"{path}: damaged {path.name}: {', '.join(bad)} malformed", hint)
+    if "placement" in keys:
+        try:
+            check_placement(doc["placement"], "placement")
+        except InputError as exc:
+            raise StudyError(f"{path}: damaged {path.name}: {exc}", hint) from None
     return doc
 
 
@@ -359,11 +374,37 @@ def _spec(path: Path, doc: dict, hint: str = _HINT) -> tuple[ProblemSpec, Proble
     """The case a results file records, and its problem built (robot and seam read)."""
     try:
         spec = ProblemSpec.from_dict(doc["problem"])
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
+        raise StudyError(f"{path}: damaged problem: {exc}", hint) from None
+    check_inputs(path, doc.get("inputs"), hint)
+    try:
         return spec, spec.build()
     except WeldplaceError:
         raise
     except (KeyError, TypeError, ValueError, AttributeError) as exc:
         raise StudyError(f"{path}: damaged problem: {exc}", hint) from None
+
+
+def check_inputs(path: Path, inputs, hint: str = _HINT) -> None:
+    """Refuse to redraw a result whose robot or seam file is gone or changed since it was
+    written (``inputs``: `ProblemSpec.inputs`): the numbers would be another robot's."""
+    if not isinstance(inputs, dict):
+        return
+    for what, rec in inputs.items():
+        if not isinstance(rec, dict) or rec.get("sha256") is None or "path" not in rec:
+            continue
+        f = Path(str(rec["path"]))
+        if not f.is_file():
+            raise StudyError(
+                f"{path}: the {what} file {f} it was computed with is gone",
+                f"restore {f}, or {hint}",
+            )
+        if sha256_file(f) != rec["sha256"]:
+            raise StudyError(
+                f"{path}: the {what} file {f} has changed since the result was written "
+                "(sha256 differs): it would be redrawn with another " + what,
+                f"restore the file, or {hint}",
+            )
 
 
 def _deflection(folder: Path, problem, P, img) -> list[str]:
@@ -411,6 +452,46 @@ def study_best(folder: Path):
     )
 
 
+#: results folder kinds by the file that marks them, in the order a folder is recognised
+KINDS = (
+    ("positioner", ("positioner.json",)),
+    ("study", ("stats.json", "study.json")),
+    ("run", ("result.json",)),
+    ("pareto", (PARETO,)),
+    ("compensate", (COMPENSATION,)),
+    ("map", ("map.json",)),
+)
+
+
+def folder_kind(folder: Path) -> str | None:
+    """Which results folder ``folder`` is (`KINDS`; the first that matches), or None."""
+    for kind, marks in KINDS:
+        if all((folder / m).is_file() for m in marks):
+            return kind
+    return None
+
+
+def _finite(v) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool) and bool(np.isfinite(v))
+
+
+def pareto_best(path: Path, doc: dict) -> dict:
+    """The front member with the largest S_P; a damaged front names the file and entry."""
+    front = doc.get("front")
+    if not isinstance(front, list) or not front:
+        raise StudyError(f"{path}: damaged {path.name}: front is empty or not a list", _PARETO_HINT)
+    for k, e in enumerate(front, start=1):
+        P = e.get("placement") if isinstance(e, dict) else None
+        nums = isinstance(P, list) and len(P) == 6 and all(_finite(v) for v in P)
+        if not (nums and _finite(e.get("S_P"))):
+            raise StudyError(
+                f"{path}: damaged {path.name}: front entry {k} needs a finite S_P and a "
+                "placement of 6 finite numbers",
+                _PARETO_HINT,
+            )
+    return max(front, key=lambda e: e["S_P"])
+
+
 def interactive_section(folder: Path) -> str:
     """The interactive 3D cell view of the folder (`report.view`), plotly.js inline."""
     from weldplace.report.scene import scene_of
@@ -421,15 +502,25 @@ def interactive_section(folder: Path) -> str:
 
 def build_report(folder: str | Path) -> Path:
     """Write ``folder/report.html`` (and each figure as PNG and SVG in ``folder/figures``)
-    for a run or study folder; return the report's path."""
+    for a results folder (`KINDS`); return the report's path. Everything is read and
+    checked first: a failure writes nothing."""
     folder = Path(folder)
-    # positioner results folder (weldplace positioner --out): its own page
-    if (folder / "positioner.json").is_file():
+    kind = folder_kind(folder)
+    if kind is None:
+        raise InputError(
+            f"{folder}: neither a run folder (result.json), a study folder (study.json and "
+            "stats.json), a pareto folder (pareto.json), a positioner folder (positioner.json), "
+            "a compensate folder (compensation.json) nor a map folder (map.json)"
+        )
+    if kind == "positioner":  # its own page
         from weldplace.report.positioner import build_positioner_report
 
         return build_positioner_report(folder)
+    out = folder / "report.html"
+    check_targets([out, folder / "figures"], dirs=(folder / "figures",))
+    view = interactive_section(folder)  # reads and checks the folder's files
     img = _Figures(folder / "figures")
-    if (folder / "stats.json").is_file() and (folder / "study.json").is_file():
+    if kind == "study":
         stats, spec, problem, by_method, best = _study(folder)
         plan = stats["plan"]
         title = f"Study: {', '.join(plan['methods'])} on {spec.seam}"
@@ -444,14 +535,15 @@ def build_report(folder: str | Path) -> Path:
             ),
             deviation_section(folder, problem, best["placement"], img),
         ]
-    elif (folder / "result.json").is_file():
+    elif kind == "run":
         record = _load(folder / "result.json", ("problem", *_RUN_KEYS))
         spec, problem = _spec(folder / "result.json", record)
         title = f"Placement of {spec.seam} ({record['method']}, seed {record['seed']})"
         body = [_setup(spec, problem), _placement_section(problem, record, "Best placement", img)]
         body += _deflection(folder, problem, record["placement"], img)
-    elif (folder / PARETO).is_file():  # weldplace pareto --out
+    elif kind == "pareto":  # weldplace pareto --out
         pdoc = _load(folder / PARETO, ("problem", "front"), _PARETO_HINT)
+        pareto_best(folder / PARETO, pdoc)
         spec, problem = _spec(folder / PARETO, pdoc, _PARETO_HINT)
         title = f"Stability against deviation on {spec.seam}"
         body = [_setup(spec, problem), pareto_section(folder, img)]
@@ -461,7 +553,7 @@ def build_report(folder: str | Path) -> Path:
                 f'<p class="note">{html.escape(", ".join(redone))} missing from the folder: '
                 f"written again from {PARETO}.</p>"
             )
-    elif (folder / COMPENSATION).is_file():  # weldplace compensate --out
+    elif kind == "compensate":  # weldplace compensate --out
         comp, problem_doc = compensation_title(folder)
         spec, problem = _spec(folder / COMPENSATION, {"problem": problem_doc}, _COMP_HINT)
         title = f"Compensated path of {spec.seam}"
@@ -473,13 +565,16 @@ def build_report(folder: str | Path) -> Path:
             + " (x, y, z [m], A, B, C [°])</p>",
             deviation_section(folder, problem, P, img),
         ]
-    else:
-        raise InputError(
-            f"{folder}: neither a run folder (result.json), a study folder (study.json and "
-            "stats.json), a pareto folder (pareto.json), a positioner folder (positioner.json) "
-            "nor a compensate folder (compensation.json)"
-        )
-    body.append(interactive_section(folder))
+    else:  # a workspace map (weldplace map --out): its heat map and the view
+        title = "Workspace stability map"
+        body = []
+        png = folder / "map.png"
+        if png.is_file():
+            data = base64.b64encode(png.read_bytes()).decode()
+            body.append(
+                f'<figure><img alt="workspace map" src="data:image/png;base64,{data}"></figure>'
+            )
+    body.append(view)
     doc = (
         f'<!DOCTYPE html><html lang="en"><head><meta charset="utf-8"><title>'
         f"{html.escape(title)}</title><style>{CSS}</style></head><body>"
@@ -487,6 +582,6 @@ def build_report(folder: str | Path) -> Path:
         "Zong, Kang, Chen and Jiang, Processes 2024, 12, 536: S = L_e / (1 + L_a), S_P = Σ S_i."
         "</p>" + "\n".join(body) + "</body></html>\n"
     )
-    out = folder / "report.html"
+    img.write()
     write_text_atomic(out, doc)
     return out

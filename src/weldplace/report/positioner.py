@@ -9,7 +9,7 @@ import numpy as np
 
 from weldplace import __version__
 from weldplace.errors import StudyError, WeldplaceError
-from weldplace.io import write_text_atomic
+from weldplace.io import check_targets, write_text_atomic
 from weldplace.objective.spec import ProblemSpec
 from weldplace.plots.positioner import axes_figure, cell_point_figures, compare_figure
 from weldplace.positioner.export import PLACEMENT_COLUMNS, cell_views, pick_points
@@ -55,6 +55,9 @@ def save_figures(folder: Path, figures) -> list[str]:
 
 
 def problem_of(path: Path, doc: dict):
+    from weldplace.report.html import check_inputs
+
+    check_inputs(path, doc.get("inputs"), "rerun the weldplace positioner command")
     try:
         return ProblemSpec.from_dict(doc["problem"]).build()
     except WeldplaceError:
@@ -79,8 +82,10 @@ def build_positioner_report(folder: Path) -> Path:
 
     doc, cols = read_results(folder)
     problem = problem_of(folder / RESULT_FILE, doc)
+    out = folder / "report.html"
+    check_targets([out, folder / "figures"], dirs=(folder / "figures",))
+    view = interactive_section(folder)  # reads and checks the folder's files first
     figures = positioner_figures(doc, cols, problem)
-    save_figures(folder / "figures", figures)
     st, co, gain = doc["static"], doc["coordinated"], doc["gain_pct"]
     rows = [
         ["static (axes held)", _f(st["S_P"]), _f(st["S_min"], ".4f")],
@@ -114,7 +119,7 @@ def build_positioner_report(folder: Path) -> Path:
     if problem.robot.has_inertia:  # natural frequencies of the coordinated weld (SPEC §11)
         body.append(modes_section(_coordinated_modes(doc, cols, problem), problem.spindle_rpm,
                                   lambda fig, cap, _name: _img(fig, cap)))  # fmt: skip
-    body.append(interactive_section(folder))
+    body.append(view)
     title = f"Positioner linkage: {problem.seam.name} on {doc['positioner']}"
     page = (
         f'<!DOCTYPE html><html lang="en"><head><meta charset="utf-8"><title>{html.escape(title)}'
@@ -122,6 +127,6 @@ def build_positioner_report(folder: Path) -> Path:
         f'<p class="note">weldplace {__version__}. Coordinated weld (SPEC §10): positioner '
         "axes per seam point maximising S_P = Σ S_i.</p>" + "\n".join(body) + "</body></html>\n"
     )
-    out = folder / "report.html"
+    save_figures(folder / "figures", figures)
     write_text_atomic(out, page)
     return out

@@ -10,7 +10,7 @@ then only transforms meshes: the page moves the robot along the seam in the brow
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -104,6 +104,8 @@ def robot_bodies(robot) -> list[Body]:
         if np.linalg.norm(rel) > 1e-6:
             v, f = segment_mesh(np.zeros(3), rel, SKELETON_RADIUS)
             out.append(Body(f"link {i}", i, v, f, SKELETON_COLOUR, 1.0, "robot"))
+    if robot.capsules is None:  # the legend must not promise collision capsules
+        return [replace(b, group="skeleton") for b in out]
     if robot.capsules is not None:
         for row in robot.capsules:
             frame = int(row[0])
@@ -297,32 +299,85 @@ def positioner_bodies(T_base: np.ndarray, frame0: np.ndarray) -> list[Body]:
     return out
 
 
+#: the drawn TCP may lie this far from the seam point it welds [m] (the points file's
+#: angles carry 9 significant digits)
+TCP_TOL = 1e-4
+_POS = "rerun the weldplace positioner command that wrote the folder"
+
+
+def _pose_field(path: Path, doc: dict, key: str) -> np.ndarray:
+    """A 4 × 4 pose of a results file, finite and rigid, or a `StudyError` naming it."""
+    from weldplace.errors import StudyError
+
+    try:
+        T = np.array(doc[key], dtype=float)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise StudyError(f"{path}: damaged: {key}: {exc}", _POS) from None
+    ok = T.shape == (4, 4) and np.isfinite(T).all()
+    if ok:
+        R = T[:3, :3]
+        ok = np.allclose(R @ R.T, np.eye(3), atol=1e-6) and np.allclose(T[3], [0, 0, 0, 1])
+    if not ok:
+        raise StudyError(f"{path}: damaged: {key} is not a 4 × 4 rigid pose", _POS)
+    return T
+
+
 def positioner_scene(folder: Path) -> Scene:
     """The coordinated weld of a positioner results folder: the workpiece moves with the
     positioner from point to point."""
+    from weldplace.cell.placement import check_placement
+    from weldplace.errors import InputError, StudyError
     from weldplace.positioner.export import PLACEMENT_COLUMNS
-    from weldplace.positioner.files import RESULT_FILE, read_results
+    from weldplace.positioner.files import POINTS_FILE, RESULT_FILE, read_results
     from weldplace.positioner.model import Positioner
     from weldplace.report.positioner import problem_of
     from weldplace.robot.controller import model_angles
+    from weldplace.robot.ik import CONFIGURATIONS
 
     doc, cols = read_results(folder)
-    problem = problem_of(folder / RESULT_FILE, doc)
+    path = folder / RESULT_FILE
+    problem = problem_of(path, doc)
+    mount, T_base = _pose_field(path, doc, "mount"), _pose_field(path, doc, "T_base")
+    if doc.get("configuration") not in CONFIGURATIONS:
+        raise StudyError(f"{path}: damaged: configuration {doc.get('configuration')!r}", _POS)
+    try:
+        pos = Positioner.from_dict(doc["settings"]["positioner"])
+    except (KeyError, TypeError, ValueError, IndexError) as exc:
+        raise StudyError(f"{path}: damaged: settings.positioner: {exc}", _POS) from None
+    points = folder / POINTS_FILE
+    n = len(cols["S"])
+    if n != problem.seam.n:
+        raise StudyError(f"{points}: {n} rows for a seam of {problem.seam.n} points", _POS)
     shown = np.radians(np.stack([cols[f"q{j}_deg"] for j in range(1, 7)], axis=1))
-    q = model_angles(problem.robot, shown)
     P = np.stack([cols[c] for c in PLACEMENT_COLUMNS], axis=1)
     P[:, :3] *= 1e-3
+    for i in range(n):
+        if not (np.isfinite(shown[i]).all() and np.isfinite(cols["S"][i])):
+            raise StudyError(f"{points}: line {i + 2}: q1..q6 and S must be finite", _POS)
+        try:
+            check_placement(P[i], f"line {i + 2}: the workpiece placement")
+        except InputError as exc:
+            raise StudyError(f"{points}: {exc}", _POS) from None
+    q = model_angles(problem.robot, shown)
     T_w = placement_pose(P)
-    mount = np.array(doc["mount"], dtype=float)
     frames = with_workpiece(robot_frames(problem.robot, q), T_w)
     frames = np.concatenate([frames, (T_w @ np.linalg.inv(mount))[:, None]], axis=1)
-    pos = Positioner.from_dict(doc["settings"]["positioner"])
+    placed = np.einsum("nij,nj->ni", T_w[:, :3, :3], problem.seam.points) + T_w[:, :3, 3]
+    off = np.linalg.norm(frames[:, 7, :3, 3] - placed, axis=1)
+    if off.max() > TCP_TOL:  # the joints must put the tool on the placed seam point
+        i = int(np.argmax(off))
+        raise StudyError(
+            f"{points}: line {i + 2}: q1..q6 put the tool {1e3 * off[i]:.1f} mm from seam "
+            f"point {i + 1} as the workpiece placement of that line places it: the file was "
+            "edited or belongs to another case",
+            _POS,
+        )
     margin_pct = frequency_margin(problem, q=q, configuration=doc["configuration"])
     points = coordinated_points(problem, q, cols["S"], cols["s_mm"], margin_pct)
     placed = np.einsum("nij,kj->nki", T_w[:, :3, :3], problem.seam.points) + T_w[:, None, :3, 3]
     bodies = robot_bodies(problem.robot)
     bodies += cell_bodies(problem.cell, extent_of(placed, frames[..., :3, 3]))
-    bodies += positioner_bodies(np.array(doc["T_base"], dtype=float), pos.frame0)
+    bodies += positioner_bodies(T_base, pos.frame0)
     fix = fixture_body(problem.seam)
     if fix is not None:
         bodies.append(fix)
@@ -345,37 +400,38 @@ def positioner_scene(folder: Path) -> Scene:
 def scene_of(folder: Path) -> Scene:
     """The scene of a results folder: a run, study, compensate, pareto or positioner
     folder (its best or only placement), with the workspace map as a layer where the
-    folder holds one (``map.json``), or a map folder alone."""
+    folder holds one (``map.json``), or a map folder alone. Folder kinds are recognised
+    as the report recognises them (`report.html.folder_kind`)."""
     from weldplace.errors import InputError
     from weldplace.report import html as rep
 
     folder = Path(folder)
-    if (folder / "positioner.json").is_file():
+    kind = rep.folder_kind(folder)
+    if kind == "positioner":
         scene = positioner_scene(folder)
-    elif (folder / "stats.json").is_file() and (folder / "study.json").is_file():
+    elif kind == "study":
         problem, P, title = rep.study_best(folder)
         scene = placement_scene(problem, P, title, frequency_margin(problem, P))
-    elif (folder / "result.json").is_file():
+    elif kind == "run":
         record = rep._load(folder / "result.json", ("problem", *rep._RUN_KEYS))
         _spec, problem = rep._spec(folder / "result.json", record)
         P = record["placement"]
         title = f"{problem.seam.name}: placement by {record['method']}, seed {record['seed']}"
         scene = placement_scene(problem, P, title, frequency_margin(problem, P))
-    elif (folder / rep.COMPENSATION).is_file():
-        comp, problem_doc = rep.compensation_title(folder)
-        _spec, problem = rep._spec(folder / rep.COMPENSATION, {"problem": problem_doc})
-        P = np.array(comp["placement"], dtype=float)
-        scene = placement_scene(
-            problem, P, f"{problem.seam.name}: compensated placement", frequency_margin(problem, P)
-        )
-    elif (folder / rep.PARETO).is_file():
+    elif kind == "pareto":
         pdoc = rep._load(folder / rep.PARETO, ("problem", "front"), rep._PARETO_HINT)
+        best = rep.pareto_best(folder / rep.PARETO, pdoc)
         _spec, problem = rep._spec(folder / rep.PARETO, pdoc, rep._PARETO_HINT)
-        best = max(pdoc["front"], key=lambda r: r["S_P"])
         P = best["placement"]
         title = f"{problem.seam.name}: the most stable placement of the Pareto front"
         scene = placement_scene(problem, P, title, frequency_margin(problem, P))
-    elif (folder / MAP_FILE).is_file():
+    elif kind == "compensate":
+        comp, problem_doc = rep.compensation_title(folder)
+        _spec, problem = rep._spec(folder / rep.COMPENSATION, {"problem": problem_doc})
+        P = np.array(comp["placement"], dtype=float)
+        title = f"{problem.seam.name}: compensated placement"
+        scene = placement_scene(problem, P, title, frequency_margin(problem, P))
+    elif kind == "map":
         return map_scene(folder)
     else:
         raise InputError(
@@ -409,33 +465,41 @@ def map_layer(path: Path) -> Layer:
 def map_scene(folder: Path) -> Scene:
     """A map folder alone: the robot at the map's stiffest cell (the map's feed and tilt,
     the configuration kept there) over the map drawn as a translucent layer."""
-    from dataclasses import replace
-
     from weldplace.errors import StudyError
     from weldplace.objective.spec import ProblemSpec
     from weldplace.objective.workspace import map_problem, read_map
     from weldplace.robot.ik import CONFIGURATIONS
 
     m = read_map(folder / MAP_FILE)
+    if not isinstance(m.settings.get("problem"), dict):
+        raise StudyError(
+            f"{folder / MAP_FILE}: damaged map file: no settings.problem (the case)",
+            "rerun weldplace map to write it again",
+        )
     try:
         spec = ProblemSpec.from_dict(m.settings["problem"])
     except (KeyError, TypeError, ValueError) as exc:
-        raise StudyError(f"{folder / MAP_FILE}: damaged map file: settings.problem: {exc}",
-                         "rerun weldplace map to write it again") from None  # fmt: skip
+        raise StudyError(
+            f"{folder / MAP_FILE}: damaged map file: settings.problem: {exc}",
+            "rerun weldplace map to write it again",
+        ) from None
     layer = map_layer(folder / MAP_FILE)
-    if not np.isfinite(m.S).any():
-        i, j = np.unravel_index(0, m.S.shape)
-    else:
+    if np.isfinite(m.S).any():
         i, j = np.unravel_index(np.nanargmax(m.S), m.S.shape)
-    spec = replace(spec, configuration=CONFIGURATIONS[int(m.configuration[i, j])])
+        spec = replace(spec, configuration=CONFIGURATIONS[int(m.configuration[i, j])])
+        tcp = m.tcp(i, j)
+        where = ", ".join(f"{1e3 * c:.0f}" for c in tcp)
+        title = f"Workspace map, feed {m.feed}: the robot at the largest S, TCP ({where}) mm"
+        note = (
+            "The map's plane shows S for this tool orientation at every TCP; gaps are "
+            "infeasible (out of reach, joint limit, cell or collision: see map.png)."
+        )
+    else:  # nothing to stand on: the robot at its bench, the map says why in map.png
+        tcp = np.array(m.bench.get("tcp_m") or [0.0, -2.1, 0.7], dtype=float)
+        title = f"Workspace map, feed {m.feed}: no feasible cell on this plane"
+        note = "No cell of this map is feasible (see map.png for why); the robot is not drawn."
     problem = map_problem(spec, m.feed)
-    tcp = m.tcp(i, j)
-    where = ", ".join(f"{1e3 * c:.0f}" for c in tcp)
-    title = f"Workspace map, feed {m.feed}: the robot at the largest S, TCP ({where}) mm"
     scene = placement_scene(problem, [*tcp, 0.0, 0.0, 0.0], title)
     scene.layers.append(layer)
-    scene.notes.append(
-        "The map's plane shows S for this tool orientation at every TCP; gaps are "
-        "infeasible (out of reach, joint limit, cell or collision: see map.png)."
-    )
+    scene.notes.append(note)
     return scene

@@ -32,19 +32,25 @@
       return D.seam ? gd.data[D.seam.trace].text[k] : "";
     }
 
+    // traces of the arm and the point marker: hidden where the robot cannot reach
+    var arm = D.moving.filter(function (m) { return m.arm; }).map(function (m) { return m.trace; });
+    if (D.marker) arm.push(D.marker.trace);
+
     function setPoint(k) {
-      k = Math.max(0, Math.min(D.n - 1, Math.round(+k)));
+      k = Math.round(+k);
+      if (!isFinite(k)) return Promise.resolve(current);
+      k = Math.max(0, Math.min(D.n - 1, k));
       current = k;
       if (slider) slider.value = String(k);
       if (label) label.textContent = String(k + 1) + " / " + String(D.n);
       var F = D.frames[k];
       if (!F) {
         if (readout) readout.innerHTML = text(k) + "<br><b>the robot cannot reach this point: " +
-          "its pose is not drawn</b>";
-        return Promise.resolve(k);
+          "it is not drawn</b>";
+        return Plotly.restyle(gd, {visible: false}, arm).then(function () { return k; });
       }
       if (readout) readout.innerHTML = text(k);
-      var xs = [], ys = [], zs = [], idx = [];
+      var xs = [], ys = [], zs = [], idx = [], shown = [];
       var moving = D.moving.slice();
       if (D.seam) moving.push(D.seam);
       for (var m = 0; m < moving.length; m++) {
@@ -60,7 +66,9 @@
         xs.push([t[3 * k]]); ys.push([t[3 * k + 1]]); zs.push([t[3 * k + 2]]);
         idx.push(D.marker.trace);
       }
-      return Plotly.restyle(gd, {x: xs, y: ys, z: zs}, idx).then(function () { return k; });
+      for (var j = 0; j < idx.length; j++) shown.push(true);
+      return Plotly.restyle(gd, {x: xs, y: ys, z: zs, visible: shown}, idx)
+        .then(function () { return k; });
     }
 
     function setColour(key) {

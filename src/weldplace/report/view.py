@@ -13,7 +13,7 @@ from importlib.resources import files
 from pathlib import Path
 
 from weldplace import __version__
-from weldplace.io import write_text_atomic
+from weldplace.io import check_targets, write_text_atomic
 
 VIEW_FILE = "view.html"
 IDS = {
@@ -111,6 +111,8 @@ def build_view(folder: str | Path, out: str | Path | None = None) -> Path:
     from weldplace.report.scene import scene_of
 
     folder = Path(folder)
+    path = Path(out) if out is not None else folder / VIEW_FILE
+    check_targets([path])
     scene = scene_of(folder)
     title = html.escape(scene.title)
     page = (
@@ -120,6 +122,5 @@ def build_view(folder: str | Path, out: str | Path | None = None) -> Path:
         + view_html(scene)
         + "</body></html>\n"
     )
-    path = Path(out) if out is not None else folder / VIEW_FILE
     write_text_atomic(path, page)
     return path
