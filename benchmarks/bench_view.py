@@ -73,10 +73,11 @@ def main() -> None:
             page.close()
         browser.close()
     med = statistics.median
-    print(f"open (navigation → drawn), median of {args.repeat}: {med(total):.2f} s "
+    print(f"open (goto → drawn, Playwright wall clock), median of {args.repeat}: {med(total):.2f} s "
           f"(min {min(total):.2f}, max {max(total):.2f}); target ≤ 2 s")  # fmt: skip
-    print(f"  scripts loaded (plotly.js parsed): {med(scripts):.2f} s")
-    print(f"  3D scene drawn (Plotly.newPlot):   {med(draw):.2f} s")
+    print(f"  in the page, navigation start → drawn: {med(scripts) + med(draw):.2f} s, of which")
+    print(f"  scripts loaded (plotly.js parsed):     {med(scripts):.2f} s")
+    print(f"  3D scene drawn (Plotly.newPlot):       {med(draw):.2f} s")
     print(f"slider move (setPoint, restyle), median of {len(move)}: {1e3 * med(move):.0f} ms")
 
 
