@@ -49,8 +49,8 @@ def main() -> None:
     rewrite_s = time.perf_counter() - t0
     text = path.read_text(encoding="utf-8")
     probed = tmp / "probed.html"
-    probed.write_text(text.replace("Plotly.newPlot(gd", PROBE[0], 1).replace(
-        "gd.setAttribute('data-ready','1')", PROBE[1], 1), encoding="utf-8")  # fmt: skip
+    text = text.replace("Plotly.newPlot(gd", PROBE[0], 1)
+    probed.write_text(text.replace("gd.setAttribute('data-ready','1')", PROBE[1], 1), "utf-8")
     print(f"view.html             {path.stat().st_size / 1e6:.2f} MB ({folder})")
     print(f"write view.html       {write_s:.2f} s first, {rewrite_s:.2f} s again")
     total, scripts, draw, move = [], [], [], []
@@ -73,9 +73,12 @@ def main() -> None:
             page.close()
         browser.close()
     med = statistics.median
-    print(f"open (goto → drawn, Playwright wall clock), median of {args.repeat}: {med(total):.2f} s "
-          f"(min {min(total):.2f}, max {max(total):.2f}); target ≤ 2 s")  # fmt: skip
-    print(f"  in the page, navigation start → drawn: {med(scripts) + med(draw):.2f} s, of which")
+    print(
+        f"open (goto → drawn, Playwright wall clock), median of {args.repeat}: "
+        f"{med(total):.2f} s (min {min(total):.2f}, max {max(total):.2f}); target ≤ 2 s"
+    )
+    in_page = med(scripts) + med(draw)
+    print(f"  in the page, navigation start → drawn: {in_page:.2f} s, of which")
     print(f"  scripts loaded (plotly.js parsed):     {med(scripts):.2f} s")
     print(f"  3D scene drawn (Plotly.newPlot):       {med(draw):.2f} s")
     print(f"slider move (setPoint, restyle), median of {len(move)}: {1e3 * med(move):.0f} ms")

@@ -16,7 +16,7 @@ from tests.helpers import assert_clean_error
 from weldplace.cli.main import cli
 from weldplace.objective.spec import ProblemSpec
 from weldplace.plots.view3d import BOX_FACES, FACEPLATE, WORKPIECE, segment_mesh, transform
-from weldplace.report.scene import scene_of
+from weldplace.report.sources import scene_of
 from weldplace.report.view import CHROMIUM_FLAGS
 from weldplace.robot.controller import model_angles
 from weldplace.robot.kinematics import fkine_all
@@ -347,7 +347,7 @@ def test_failure_text_from_user_files_is_escaped():
 def test_results_that_no_longer_match_their_inputs_are_refused(tmp_path, positioner_folder):
     """A robot file edited after the run, a positioner points file edited by hand, two
     results in one folder: refused or resolved as the report does, nothing written."""
-    from weldplace.report.html import folder_kind
+    from weldplace.report.folders import folder_kind
 
     robot = tmp_path / "robot.toml"
     shutil.copy(files("weldplace.robot").joinpath("data/fsw-heavy.toml"), robot)

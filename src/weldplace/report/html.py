@@ -11,11 +11,9 @@ from pathlib import Path
 import numpy as np
 
 from weldplace import __version__
-from weldplace.cell.placement import UNITS, VARIABLES, check_placement, placement_pose
-from weldplace.errors import InputError, StudyError, WeldplaceError
-from weldplace.files import load_json, sha256_file
+from weldplace.cell.placement import UNITS, VARIABLES, placement_pose
+from weldplace.errors import InputError
 from weldplace.io import check_targets, write_bytes_atomic, write_text_atomic
-from weldplace.objective.problem import Problem
 from weldplace.objective.report import (
     ellipsoid_at,
     obstacle_shapes,
@@ -32,7 +30,16 @@ from weldplace.report.deflection import (
     pareto_section,
     regenerate_pareto_files,
 )
-from weldplace.study.run import malformed_fields
+from weldplace.report.folders import (
+    COMP_HINT,
+    PARETO_HINT,
+    RUN_KEYS,
+    folder_kind,
+    load_record,
+    pareto_best,
+    read_study,
+    record_problem,
+)
 from weldplace.study.stats import PAPER_FIGURES
 
 CSS = """
@@ -346,67 +353,6 @@ def _study_section(stats: dict, by_method: dict, free: np.ndarray, img) -> str:
     return "\n".join(parts)
 
 
-_RUN_KEYS = ("method", "seed", "placement", "S_P", "feasible", "history")
-_HINT = "rerun the optimize or study command that wrote the folder"
-
-
-_PARETO_HINT = "rerun the weldplace pareto command that wrote the folder"
-_COMP_HINT = "rerun the weldplace compensate command that wrote the folder"
-
-
-def _load(path: Path, keys, hint: str = _HINT) -> dict:
-    doc = load_json(path, StudyError, path.name, hint)
-    missing = [k for k in keys if not isinstance(doc, dict) or k not in doc]
-    if missing:
-        raise StudyError(f"{path}: damaged {path.name}: no {', '.join(missing)}", hint)
-    bad = malformed_fields(doc) if "placement" in keys else []
-    if bad:
-        raise StudyError(f"{path}: damaged {path.name}: {', '.join(bad)} malformed", hint)
-    if "placement" in keys:
-        try:
-            check_placement(doc["placement"], "placement")
-        except InputError as exc:
-            raise StudyError(f"{path}: damaged {path.name}: {exc}", hint) from None
-    return doc
-
-
-def _spec(path: Path, doc: dict, hint: str = _HINT) -> tuple[ProblemSpec, Problem]:
-    """The case a results file records, and its problem built (robot and seam read)."""
-    try:
-        spec = ProblemSpec.from_dict(doc["problem"])
-    except (KeyError, TypeError, ValueError, AttributeError) as exc:
-        raise StudyError(f"{path}: damaged problem: {exc}", hint) from None
-    check_inputs(path, doc.get("inputs"), hint)
-    try:
-        return spec, spec.build()
-    except WeldplaceError:
-        raise
-    except (KeyError, TypeError, ValueError, AttributeError) as exc:
-        raise StudyError(f"{path}: damaged problem: {exc}", hint) from None
-
-
-def check_inputs(path: Path, inputs, hint: str = _HINT) -> None:
-    """Refuse to redraw a result whose robot or seam file is gone or changed since it was
-    written (``inputs``: `ProblemSpec.inputs`): the numbers would be another robot's."""
-    if not isinstance(inputs, dict):
-        return
-    for what, rec in inputs.items():
-        if not isinstance(rec, dict) or rec.get("sha256") is None or "path" not in rec:
-            continue
-        f = Path(str(rec["path"]))
-        if not f.is_file():
-            raise StudyError(
-                f"{path}: the {what} file {f} it was computed with is gone",
-                f"restore {f}, or {hint}",
-            )
-        if sha256_file(f) != rec["sha256"]:
-            raise StudyError(
-                f"{path}: the {what} file {f} has changed since the result was written "
-                "(sha256 differs): it would be redrawn with another " + what,
-                f"restore the file, or {hint}",
-            )
-
-
 def _deflection(folder: Path, problem, P, img) -> list[str]:
     """Deviation along the seam (compensated where the folder has it), the Pareto front."""
     out = [deviation_section(folder, problem, P, img)]
@@ -415,86 +361,9 @@ def _deflection(folder: Path, problem, P, img) -> list[str]:
     return out
 
 
-def _study(folder: Path):
-    """A study folder read back: stats, the case, its problem, the runs by method and the
-    best run."""
-    stats = _load(folder / "stats.json", ("plan", "methods"))
-    if stats.get("best_known") is None:  # no feasible run: strict JSON holds null
-        stats["best_known"] = float("nan")
-    plan = stats["plan"]
-    if not (
-        isinstance(plan, dict)
-        and isinstance(plan.get("runs"), int)
-        and 0 < plan["runs"] <= 10_000
-        and isinstance(plan.get("methods"), list)
-        and all(isinstance(m, str) for m in plan["methods"])
-    ):
-        raise StudyError(f"{folder / 'stats.json'}: damaged plan", _HINT)
-    spec, problem = _spec(folder / "stats.json", plan)
-    by_method = {
-        m: [_load(folder / "runs" / f"{m}-{k:03d}.json", _RUN_KEYS) for k in range(plan["runs"])]
-        for m in plan["methods"]
-    }
-    best = max(
-        (r for runs in by_method.values() for r in runs),
-        key=lambda r: -np.inf if r["S_P"] is None else r["S_P"],
-    )
-    return stats, spec, problem, by_method, best
-
-
-def study_best(folder: Path):
-    """The problem of a study folder, its best placement and a title for it."""
-    _stats, spec, problem, _by, best = _study(folder)
-    return (
-        problem,
-        best["placement"],
-        (f"{spec.seam}: best placement of the study ({best['method']}, seed {best['seed']})"),
-    )
-
-
-#: results folder kinds by the file that marks them, in the order a folder is recognised
-KINDS = (
-    ("positioner", ("positioner.json",)),
-    ("study", ("stats.json", "study.json")),
-    ("run", ("result.json",)),
-    ("pareto", (PARETO,)),
-    ("compensate", (COMPENSATION,)),
-    ("map", ("map.json",)),
-)
-
-
-def folder_kind(folder: Path) -> str | None:
-    """Which results folder ``folder`` is (`KINDS`; the first that matches), or None."""
-    for kind, marks in KINDS:
-        if all((folder / m).is_file() for m in marks):
-            return kind
-    return None
-
-
-def _finite(v) -> bool:
-    return isinstance(v, int | float) and not isinstance(v, bool) and bool(np.isfinite(v))
-
-
-def pareto_best(path: Path, doc: dict) -> dict:
-    """The front member with the largest S_P; a damaged front names the file and entry."""
-    front = doc.get("front")
-    if not isinstance(front, list) or not front:
-        raise StudyError(f"{path}: damaged {path.name}: front is empty or not a list", _PARETO_HINT)
-    for k, e in enumerate(front, start=1):
-        P = e.get("placement") if isinstance(e, dict) else None
-        nums = isinstance(P, list) and len(P) == 6 and all(_finite(v) for v in P)
-        if not (nums and _finite(e.get("S_P"))):
-            raise StudyError(
-                f"{path}: damaged {path.name}: front entry {k} needs a finite S_P and a "
-                "placement of 6 finite numbers",
-                _PARETO_HINT,
-            )
-    return max(front, key=lambda e: e["S_P"])
-
-
 def interactive_section(folder: Path) -> str:
     """The interactive 3D cell view of the folder (`report.view`), plotly.js inline."""
-    from weldplace.report.scene import scene_of
+    from weldplace.report.sources import scene_of
     from weldplace.report.view import view_html
 
     return "<h2>Interactive cell view</h2>" + view_html(scene_of(folder))
@@ -521,7 +390,7 @@ def build_report(folder: str | Path) -> Path:
     view = interactive_section(folder)  # reads and checks the folder's files
     img = _Figures(folder / "figures")
     if kind == "study":
-        stats, spec, problem, by_method, best = _study(folder)
+        stats, spec, problem, by_method, best = read_study(folder)
         plan = stats["plan"]
         title = f"Study: {', '.join(plan['methods'])} on {spec.seam}"
         body = [
@@ -536,15 +405,15 @@ def build_report(folder: str | Path) -> Path:
             deviation_section(folder, problem, best["placement"], img),
         ]
     elif kind == "run":
-        record = _load(folder / "result.json", ("problem", *_RUN_KEYS))
-        spec, problem = _spec(folder / "result.json", record)
+        record = load_record(folder / "result.json", ("problem", *RUN_KEYS))
+        spec, problem = record_problem(folder / "result.json", record)
         title = f"Placement of {spec.seam} ({record['method']}, seed {record['seed']})"
         body = [_setup(spec, problem), _placement_section(problem, record, "Best placement", img)]
         body += _deflection(folder, problem, record["placement"], img)
     elif kind == "pareto":  # weldplace pareto --out
-        pdoc = _load(folder / PARETO, ("problem", "front"), _PARETO_HINT)
+        pdoc = load_record(folder / PARETO, ("problem", "front"), PARETO_HINT)
         pareto_best(folder / PARETO, pdoc)
-        spec, problem = _spec(folder / PARETO, pdoc, _PARETO_HINT)
+        spec, problem = record_problem(folder / PARETO, pdoc, PARETO_HINT)
         title = f"Stability against deviation on {spec.seam}"
         body = [_setup(spec, problem), pareto_section(folder, img)]
         redone = regenerate_pareto_files(folder, pdoc)
@@ -555,7 +424,7 @@ def build_report(folder: str | Path) -> Path:
             )
     elif kind == "compensate":  # weldplace compensate --out
         comp, problem_doc = compensation_title(folder)
-        spec, problem = _spec(folder / COMPENSATION, {"problem": problem_doc}, _COMP_HINT)
+        spec, problem = record_problem(folder / COMPENSATION, {"problem": problem_doc}, COMP_HINT)
         title = f"Compensated path of {spec.seam}"
         P = np.array(comp["placement"], dtype=float)
         body = [

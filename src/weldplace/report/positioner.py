@@ -55,7 +55,7 @@ def save_figures(folder: Path, figures) -> list[str]:
 
 
 def problem_of(path: Path, doc: dict):
-    from weldplace.report.html import check_inputs
+    from weldplace.report.folders import check_inputs
 
     check_inputs(path, doc.get("inputs"), "rerun the weldplace positioner command")
     try:

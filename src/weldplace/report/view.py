@@ -108,7 +108,7 @@ def build_view(folder: str | Path, out: str | Path | None = None) -> Path:
     """Write the interactive view of a results folder to ``out`` (default
     ``folder/view.html``); return its path."""
     from weldplace.report.html import CSS as PAGE_CSS
-    from weldplace.report.scene import scene_of
+    from weldplace.report.sources import scene_of
 
     folder = Path(folder)
     path = Path(out) if out is not None else folder / VIEW_FILE
