@@ -18,12 +18,12 @@ from dataclasses import replace
 
 import numpy as np
 
-from weldplace.modes.frequencies import natural_modes, safe_rpm_bands
-from weldplace.modes.seam import seam_modes
 from weldplace.objective.best_known import best_known_table
+from weldplace.objective.modes import seam_modes
 from weldplace.objective.spec import ProblemSpec
 from weldplace.robot.dynamics import mass_matrix
 from weldplace.robot.model import load_robot
+from weldplace.robot.modes import natural_modes, safe_rpm_bands
 from weldplace.study.run import optimize_placement
 
 

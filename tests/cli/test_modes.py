@@ -7,8 +7,8 @@ from click.testing import CliRunner
 
 from tests.helpers import assert_clean_error
 from weldplace.cli.main import cli
-from weldplace.modes.frequencies import margin, natural_modes, safe_rpm_bands
 from weldplace.objective.best_known import best_known_table
+from weldplace.robot.modes import margin, natural_modes, safe_rpm_bands
 
 GOOD = ["--placement", "1.8", "0", "0.3", "0", "0", "0", "--spacing", "40"]
 

@@ -21,8 +21,8 @@ from weldplace.cli.common import (
 from weldplace.cli.options import problem_options, spec_from_options
 from weldplace.files import dump_json
 from weldplace.io import write_csv_atomic, write_text_atomic
-from weldplace.modes.frequencies import HARMONICS, N_MODES, PAPER_RPM, RPM_RANGE
-from weldplace.modes.seam import modes_doc, seam_modes
+from weldplace.objective.modes import modes_doc, seam_modes
+from weldplace.robot.modes import HARMONICS, N_MODES, PAPER_RPM, RPM_RANGE
 
 #: default margin between every mode and every spindle harmonic [%]
 DEFAULT_MARGIN_PCT = 10.0

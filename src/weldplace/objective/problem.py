@@ -11,6 +11,8 @@ from weldplace.cell.cell import DEFAULT_CELL, Cell
 from weldplace.cell.placement import PAPER_BOUNDS, Bounds
 from weldplace.errors import InputError
 from weldplace.objective import kernel
+from weldplace.objective.resonance import frequency_violation
+from weldplace.robot.dynamics import link_inertials
 from weldplace.robot.ik import (
     CONFIGURATIONS,
     DEFAULT_CONFIGURATION,
@@ -149,8 +151,6 @@ class Problem:
                 f"objective must be one of {', '.join(OBJECTIVES)}, got {self.objective!r}"
             )
         if self.min_frequency_margin_pct is not None:
-            from weldplace.robot.dynamics import link_inertials
-
             link_inertials(self.robot)  # the constraint needs every link's inertia
         inp = kernel.pack(
             self.robot,
@@ -262,8 +262,6 @@ class Problem:
             rows = slice(a, b) if keep_points else slice(0, b - a)
             kernel.evaluate_batch(P[a:b], self._input, kernel.chunk(out, a, b, rows))
             if self.min_frequency_margin_pct is not None:  # resonance (issue #13)
-                from weldplace.modes.constraint import frequency_violation
-
                 ok = (out.n_fail[a:b] == 0) & (out.cell_violation[a:b] <= CELL_TOL)
                 freq[0][a:b], freq[1][a:b] = frequency_violation(
                     self.robot, out.q[rows], ok, self.spindle_rpm, self.min_frequency_margin_pct

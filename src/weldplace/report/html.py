@@ -216,7 +216,7 @@ def _placement_section(problem, record: dict, heading: str, img) -> str:
         )
     )
     if problem.robot.has_inertia and ev.point_ok[0].any():  # natural frequencies (issue #13)
-        from weldplace.modes.seam import seam_modes
+        from weldplace.objective.modes import seam_modes
 
         parts.append(modes_section(seam_modes(problem, P), problem.spindle_rpm, img))
     return "\n".join(parts)
@@ -225,7 +225,7 @@ def _placement_section(problem, record: dict, heading: str, img) -> str:
 def modes_section(sm, rpm: float, img) -> str:
     """Natural frequencies along the seam (`modes.seam.SeamModes`), the margin to the
     spindle at ``rpm`` and the safe speeds."""
-    from weldplace.modes.seam import modes_doc
+    from weldplace.objective.modes import modes_doc
     from weldplace.plots.modes import campbell_figure, frequencies_figure
 
     d = modes_doc(sm, rpm, 10.0)

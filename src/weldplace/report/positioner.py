@@ -68,7 +68,7 @@ def problem_of(path: Path, doc: dict):
 
 def _coordinated_modes(doc: dict, cols: dict, problem):
     """Natural frequencies along the coordinated weld, from the points file's joints."""
-    from weldplace.modes.seam import path_modes
+    from weldplace.objective.modes import path_modes
 
     shown = np.radians(np.stack([cols[f"q{j}_deg"] for j in range(1, 7)], axis=1))
     q = model_angles(problem.robot, shown)

@@ -11,8 +11,7 @@ import numpy as np
 
 from weldplace.cell.placement import check_placement, placement_pose
 from weldplace.errors import InputError, StudyError, WeldplaceError
-from weldplace.modes.frequencies import HARMONICS, margin
-from weldplace.modes.seam import path_modes, seam_modes
+from weldplace.objective.modes import path_modes, seam_modes
 from weldplace.objective.spec import ProblemSpec
 from weldplace.objective.workspace import map_problem, read_map
 from weldplace.plots.view3d import FACEPLATE, segment_mesh
@@ -38,6 +37,7 @@ from weldplace.report.scene import (
 )
 from weldplace.robot.controller import model_angles
 from weldplace.robot.ik import CONFIGURATIONS
+from weldplace.robot.modes import HARMONICS, margin
 
 #: a workspace map's file (`weldplace map --out`)
 MAP_FILE = "map.json"

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from weldplace.modes.frequencies import HARMONICS, margin, natural_modes
 from weldplace.robot.model import Robot
+from weldplace.robot.modes import HARMONICS, margin, natural_modes
 
 
 def frequency_violation(

@@ -5,13 +5,13 @@ import pytest
 import scipy.linalg
 
 from tests.helpers import random_q
-from weldplace.modes.frequencies import (
+from weldplace.robot.dynamics import mass_matrix
+from weldplace.robot.modes import (
     margin,
     moving_joints,
     natural_modes,
     safe_rpm_bands,
 )
-from weldplace.robot.dynamics import mass_matrix
 
 
 def test_frequencies_and_shapes_solve_the_eigenproblem(robot):

@@ -7,7 +7,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from weldplace.errors import InputError
-from weldplace.modes.frequencies import (
+from weldplace.files import load_json
+from weldplace.objective.problem import Problem
+from weldplace.objective.spec import ProblemSpec
+from weldplace.robot.dynamics import link_inertials
+from weldplace.robot.ik import CONFIGURATIONS
+from weldplace.robot.modes import (
     HARMONICS,
     RPM_RANGE,
     in_bands,
@@ -16,9 +21,6 @@ from weldplace.modes.frequencies import (
     natural_modes,
     safe_rpm_bands,
 )
-from weldplace.objective.problem import Problem
-from weldplace.robot.dynamics import link_inertials
-from weldplace.robot.ik import CONFIGURATIONS
 
 
 @dataclass(frozen=True)
@@ -123,9 +125,6 @@ def predicted_modes(path) -> dict:
     """The predicted modes of a placement from a results file: ``modes.json`` of
     `weldplace modes`, or ``result.json`` of `weldplace optimize` (recomputed from its
     placement and case). Returns ``{"f_min_hz", "f_max_hz", "placement", "source"}``."""
-    from weldplace.files import load_json
-    from weldplace.objective.spec import ProblemSpec
-
     doc = load_json(path, InputError, "results file")
     if not isinstance(doc, dict) or "placement" not in doc:
         raise InputError(
