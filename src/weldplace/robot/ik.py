@@ -20,13 +20,16 @@ the wrist centre, so position and orientation decouple (SPEC §2):
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from weldplace.errors import UnsupportedRobotError
 from weldplace.geometry import inv_pose, rotx, rotz, wrap_angle
-from weldplace.robot.model import Robot
 from weldplace.tolerances import ANGLE_TOL, REACH_TOL, SINGULAR_TOL
+
+if TYPE_CHECKING:  # a type only: model.py imports this module for Robot's methods
+    from weldplace.robot.model import Robot
 
 SHOULDERS = ("front", "back")
 ELBOWS = ("up", "down")

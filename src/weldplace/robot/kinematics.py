@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-from weldplace.robot.model import Robot
+if TYPE_CHECKING:  # a type only: model.py imports this module for Robot's methods
+    from weldplace.robot.model import Robot
 
 
 def link_transforms(robot: Robot, q: np.ndarray) -> np.ndarray:

@@ -17,9 +17,10 @@ from pathlib import Path
 
 import numpy as np
 
-from weldplace.errors import RobotFileError
+from weldplace.errors import RobotFileError, UnsupportedRobotError
 from weldplace.files import load_description, parse_description
 from weldplace.geometry import homogeneous, rot_abc, rotx, rotz
+from weldplace.robot import ik, kinematics
 from weldplace.robot.capsules import parse_collision
 from weldplace.tolerances import ANGLE_TOL
 
@@ -191,8 +192,6 @@ class Robot:
 
     def _mdh_column(self, k: int) -> np.ndarray:
         if self._mdh is None:
-            from weldplace.errors import UnsupportedRobotError
-
             raise UnsupportedRobotError(
                 f"robot {self.name!r} ({self.source}): a joint origin is not of the modified "
                 "DH form Rx(alpha)·Tx(a)·Rz(offset)·Tz(d) about z"
@@ -215,23 +214,28 @@ class Robot:
         )
         return replace(self, joints=joints)
 
-    def fkine(self, q: np.ndarray) -> np.ndarray:
-        """TCP pose ``(..., 4, 4)`` for joint angles ``q : (..., 6)`` [rad] (Eq. 2)."""
-        from weldplace.robot.kinematics import fkine
+    # The robot's verbs, named as in the Robotics Toolbox: the one call style of the
+    # project (``robot.fkine(q)``). The math lives in `robot.kinematics` and `robot.ik`,
+    # which know `Robot` only as a type, so the two modules never import this one.
 
-        return fkine(self, q)
+    def fkine(self, q: np.ndarray) -> np.ndarray:
+        """TCP pose in the base frame (Eq. 2). ``q : (..., 6)`` [rad] → ``(..., 4, 4)``."""
+        return kinematics.fkine(self, q)
+
+    def fkine_all(self, q: np.ndarray) -> np.ndarray:
+        """Joint frames 1–6 and the TCP in the base frame. ``q : (..., 6)`` [rad] →
+        ``(..., 7, 4, 4)``; index 6 is the TCP (`kinematics.fkine_all`)."""
+        return kinematics.fkine_all(self, q)
 
     def jacob0(self, q: np.ndarray) -> np.ndarray:
-        """Geometric Jacobian ``(..., 6, 6)`` at the TCP in the base frame (Eq. 3)."""
-        from weldplace.robot.kinematics import jacob0
+        """Geometric Jacobian at the TCP in the base frame (Eq. 3). ``q : (..., 6)`` [rad] →
+        ``(..., 6, 6)``: rows 0–2 [m/rad], 3–5 [1]."""
+        return kinematics.jacob0(self, q)
 
-        return jacob0(self, q)
-
-    def ikine_a(self, T: np.ndarray):
-        """All analytic IK solutions of TCP poses ``T : (..., 4, 4)``; see `ik.ikine_a`."""
-        from weldplace.robot.ik import ikine_a
-
-        return ikine_a(self, T)
+    def ikine_a(self, T: np.ndarray) -> ik.IKSolution:
+        """All eight analytic IK solutions of TCP poses ``T : (..., 4, 4)`` [m] in the base
+        frame, configurations in the order of `ik.CONFIGURATIONS` (`ik.ikine_a`)."""
+        return ik.ikine_a(self, T)
 
 
 def load_robot(spec: str | Path = DEFAULT_ROBOT) -> Robot:
