@@ -63,7 +63,7 @@ def run(method: str, name: str, seed: int) -> dict:
 
     fn, lo, hi, budget, coarse = case(name)
     opt = METHODS[method](**RECORDED_SETTINGS.get(method, {}))
-    coarse = coarse if getattr(opt, "coarse_points", None) else None
+    coarse = coarse if opt.coarse_points else None
     res = opt.minimize(fn, lo, hi, budget, seed, coarse=coarse)
     return {"x": [float(v) for v in res.x], "fun": float(res.fun), "nfev": int(res.nfev)}
 

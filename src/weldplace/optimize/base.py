@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 
@@ -26,6 +27,48 @@ BatchFunction = Callable[[np.ndarray], np.ndarray]
 
 #: stop reasons a run can report, in `OptimizeResult.stop`
 BUDGET, TOLERANCE, STAGNATION, DONE = "budget", "tolerance", "stagnation", "done"
+#: the `History.extra` series of a method that restarts: each restart's best value
+RESTART_BEST = "restart_best"
+
+
+class Box(Protocol):
+    """Box bounds: ``lo``, ``hi`` of every variable; a variable with ``lo == hi`` is fixed."""
+
+    @property
+    def lo(self) -> np.ndarray: ...
+
+    @property
+    def hi(self) -> np.ndarray: ...
+
+
+class BatchProblem(Protocol):
+    """What `Optimizer.solve` minimises (pymoo's ``Problem`` with ``elementwise=False``).
+
+    ``bounds``
+        The box (`Box`) of the variables, ``(d,)`` each.
+    ``fitness(X)``
+        Deb's scalar of a batch ``X (k, d) → (k,)``: ≤ 0 exactly where feasible (there the
+        objective to minimise), else 1 + the violation (`deb_feasible`).
+    ``coarse(count)``
+        A cheaper approximation of the same problem on ``count`` points (of the seam), for
+        the methods that search one first (`Optimizer.coarse_points`); a problem without
+        one returns itself.
+
+    The placement problem (`objective.problem.Problem`) is one; the positioner's static
+    baseline adapts to it (`positioner.static.StaticProblem`).
+    """
+
+    @property
+    def bounds(self) -> Box: ...
+
+    def fitness(self, X: np.ndarray) -> np.ndarray: ...
+
+    def coarse(self, count: int) -> BatchProblem: ...
+
+
+def deb_feasible(fun: float) -> bool:
+    """Whether a value of Deb's scalar (`BatchProblem.fitness`) belongs to a feasible point."""
+    return float(fun) <= 0.0
 
 
 @dataclass
@@ -34,11 +77,17 @@ class History:
 
     nfev: list[int] = field(default_factory=list)
     best: list[float] = field(default_factory=list)
-    #: per-iteration extras of a method (DDPSO: each swarm's best and size)
+    #: per-iteration extras of a method (DDPSO: each swarm's best and size; multistart:
+    #: `RESTART_BEST`)
     extra: dict[str, list] = field(default_factory=dict)
 
     def log(self, key: str, value) -> None:
         self.extra.setdefault(key, []).append(value)
+
+    @property
+    def restart_best(self) -> list[float]:
+        """Each independent restart's best value (methods that restart), else empty."""
+        return self.extra.get(RESTART_BEST, [])
 
 
 @dataclass(frozen=True, eq=False)
@@ -212,6 +261,9 @@ class Optimizer:
 
     #: evaluations a run gets when the user names no budget
     default_budget = 25_000
+    #: points of the coarse problem (`BatchProblem.coarse`) the method searches before the
+    #: full one; None: it evaluates the full problem only
+    coarse_points: int | None = None
 
     def start(self, obj: Objective, rng: np.random.Generator) -> State:
         """A fresh run of this method on ``obj``, its randomness from ``rng``."""
@@ -257,6 +309,32 @@ class Optimizer:
             feasible=bool(ok),
             stop=reasons,
             settings=self.settings(),
+        )
+
+    def solve(
+        self,
+        problem: BatchProblem,
+        budget: int | None = None,
+        seed: int = 0,
+        callback=None,
+        stall: int | None = None,
+    ) -> OptimizeResult:
+        """Minimise a `BatchProblem` within ``budget`` evaluations (None: the method's
+        `default_budget`): `minimize` on its fitness over its bounds, with its coarse
+        problem where the method uses one (`coarse_points`) and Deb's feasibility. The one
+        glue from a problem to an optimizer."""
+        budget = self.default_budget if budget is None else budget
+        coarse = problem.coarse(self.coarse_points).fitness if self.coarse_points else None
+        return self.minimize(
+            problem.fitness,
+            problem.bounds.lo,
+            problem.bounds.hi,
+            budget,
+            seed,
+            callback,
+            coarse=coarse,
+            feasible=deb_feasible,
+            stall=stall,
         )
 
     def settings(self) -> dict:

@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.stats import qmc
 
-from weldplace.optimize.base import DONE, Objective, Optimizer, State
+from weldplace.optimize.base import DONE, RESTART_BEST, Objective, Optimizer, State
 from weldplace.optimize.cmaes_batch import BatchCMA
 
 #: a restart with fewer evaluations than this evaluates the full seam only
@@ -132,7 +132,7 @@ class MultistartState(State):
         obj, opt = self.obj, self.opt
         for r, sub in enumerate(self.rng.spawn(opt.restarts)):  # independent streams
             f = yield from self._restart(sub, obj.left // (opt.restarts - r))
-            obj.history.log("restart_best", f)
+            obj.history.log(RESTART_BEST, f)
 
     def _restart(self, rng: np.random.Generator, budget: int):
         """One restart within ``budget`` evaluations: a tenth at most for the sample,

@@ -2,16 +2,17 @@
 
 The variables are the positioner's base ``(x, y, z, A)`` [m, °] and its axes ``q_p`` [°],
 constant along the weld; the workpiece placement they give is evaluated by the ordinary
-placement problem (`Problem.fitness`, Deb's rules), so every static rule holds. The
-project's optimizers search them (`weldplace.optimize.make`); with a given base only the
-axes are free. Bounds: the base within the problem's bounds on x, y, z, A; the axes within
-their limits.
+placement problem (`Problem.fitness`, Deb's rules), so every static rule holds.
+`StaticProblem` adapts this to the optimizers' problem protocol
+(`optimize.base.BatchProblem`), which the project's optimizers search
+(`Optimizer.solve`); with a given base only the axes are free. Bounds: the base within the
+problem's bounds on x, y, z, A; the axes within their limits.
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -58,6 +59,44 @@ def static_placements(pos: Positioner, mount: np.ndarray, X: np.ndarray) -> np.n
     return placement_of(workpiece_poses(pos, T_base, mount, np.deg2rad(X[:, 4:])))
 
 
+@dataclass(frozen=True, eq=False)
+class StaticBounds:
+    """Bounds ``lo``, ``hi`` ``(4 + k,)`` of the static variables [m, °] (`optimize.base.Box`)."""
+
+    lo: np.ndarray
+    hi: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class StaticProblem:
+    """The static baseline as a `BatchProblem` of the optimizers: variables ``(4 + k,)``
+    (`static_placements`), fitness the placement problem's at the placements they give."""
+
+    problem: Problem
+    pos: Positioner
+    mount: np.ndarray
+    bounds: StaticBounds
+
+    @classmethod
+    def of(cls, problem: Problem, pos: Positioner, mount: np.ndarray, base=None):
+        """Bounds of the module text; a given ``base (4,)`` [m, °] is held fixed."""
+        lo = np.concatenate([problem.bounds.lo[:4], np.rad2deg(pos.limits[:, 0])])
+        hi = np.concatenate([problem.bounds.hi[:4], np.rad2deg(pos.limits[:, 1])])
+        if base is not None:
+            lo[:4] = hi[:4] = np.asarray(base, float)
+        return cls(problem, pos, mount, StaticBounds(lo, hi))
+
+    def placements(self, X: np.ndarray) -> np.ndarray:
+        return static_placements(self.pos, self.mount, X)
+
+    def fitness(self, X: np.ndarray) -> np.ndarray:
+        with serial_below(len(X) * self.problem.n_points):
+            return self.problem.fitness(self.placements(X))
+
+    def coarse(self, count: int) -> StaticProblem:
+        return replace(self, problem=self.problem.coarse(count))
+
+
 def static_baseline(
     problem: Problem,
     pos: Positioner,
@@ -70,36 +109,12 @@ def static_baseline(
     callback=None,
 ) -> Static:
     """Search the static baseline (module text); ``base`` None searches it too."""
-    lo = np.concatenate([problem.bounds.lo[:4], np.rad2deg(pos.limits[:, 0])])
-    hi = np.concatenate([problem.bounds.hi[:4], np.rad2deg(pos.limits[:, 1])])
-    if base is not None:
-        lo[:4] = hi[:4] = np.asarray(base, float)
+    static = StaticProblem.of(problem, pos, mount, base)
     opt = make(method, settings)
-    budget = opt.default_budget if budget is None else budget
-    points = getattr(opt, "coarse_points", None)
-    coarse = problem.coarse(points) if points else None
-
-    def fn(X):
-        with serial_below(len(X) * problem.n_points):
-            return problem.fitness(static_placements(pos, mount, X))
-
-    def coarse_fn(X):
-        with serial_below(len(X) * coarse.n_points):
-            return coarse.fitness(static_placements(pos, mount, X))
-
     t0 = time.perf_counter()
-    res = opt.minimize(
-        fn,
-        lo,
-        hi,
-        budget,
-        seed,
-        callback,
-        coarse=coarse_fn if coarse is not None else None,
-        feasible=lambda f: f <= 0.0,
-    )
+    res = opt.solve(static, budget, seed, callback)
     elapsed = time.perf_counter() - t0
-    P = static_placements(pos, mount, res.x)[0]
+    P = static.placements(res.x)[0]
     return Static(
         base=tuple(float(v) for v in res.x[:4]),
         qp=np.deg2rad(res.x[4:]),

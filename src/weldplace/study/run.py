@@ -57,7 +57,7 @@ class PlacementRun:
     def agreement(self) -> dict | None:
         """How many independent restarts reached the best value within 0.1 % (methods
         that restart, e.g. multistart), else None."""
-        bests = self.result.history.extra.get("restart_best")
+        bests = self.result.history.restart_best
         if not bests:
             return None
         agreeing, total = agreement(bests)
@@ -113,20 +113,8 @@ def optimize_placement(
     ``objective``) under Deb's rules, within ``budget`` evaluations (None: the method's own
     default)."""
     opt = make_optimizer(method, settings)
-    budget = opt.default_budget if budget is None else budget
-    points = getattr(opt, "coarse_points", None)
-    coarse = problem.coarse(points).fitness if points else None
     t0 = time.perf_counter()
-    res = opt.minimize(
-        problem.fitness,
-        problem.bounds.lo,
-        problem.bounds.hi,
-        budget,
-        seed,
-        callback,
-        coarse=coarse,
-        feasible=feasible_fitness,
-    )
+    res = opt.solve(problem, budget, seed, callback)
     elapsed = time.perf_counter() - t0
     return PlacementRun(res, problem.evaluate(res.x), elapsed, res.settings, problem.objective)
 
