@@ -19,7 +19,6 @@ from weldplace.plots.view3d import BOX_FACES, FACEPLATE, WORKPIECE, segment_mesh
 from weldplace.report.sources import scene_of
 from weldplace.report.view import CHROMIUM_FLAGS
 from weldplace.robot.controller import model_angles
-from weldplace.robot.kinematics import fkine_all
 
 QUICK = ["--spacing", "40", "--budget", "600"]
 POSITIONER = [
@@ -88,7 +87,7 @@ def test_run_scene_is_forward_kinematics_of_the_points_file(run_folder):
     q = _joints(col, problem.robot)
     ok = np.isfinite(q).all(axis=1)
     assert ok.sum() >= 0.9 * len(q)
-    np.testing.assert_allclose(scene.frames[ok, 1:8], fkine_all(problem.robot, q[ok]), atol=1e-6)
+    np.testing.assert_allclose(scene.frames[ok, 1:8], problem.robot.fkine_all(q[ok]), atol=1e-6)
     tcp_mm = np.stack([col("x_mm"), col("y_mm"), col("z_mm")], axis=1)
     np.testing.assert_allclose(1e3 * scene.frames[ok, 7, :3, 3], tcp_mm[ok], atol=1e-3)
     np.testing.assert_allclose(1e3 * scene.tcp, tcp_mm, atol=1e-3)

@@ -7,7 +7,6 @@ import roboticstoolbox as rtb
 from tests.helpers import random_q
 from weldplace.errors import RobotFileError
 from weldplace.robot.dynamics import link_inertials, mass_matrix
-from weldplace.robot.kinematics import fkine_all
 from weldplace.robot.model import parse_robot
 
 
@@ -36,8 +35,8 @@ def kinetic_energy_by_links(robot, q, qd):
     """½ Σ m |v_c|² + ½ ωᵀ I ω from finite-difference velocities of each link (one pose)."""
     mass, com, inertia = link_inertials(robot)
     h = 1e-6
-    F0, F1 = fkine_all(robot, q - h * qd), fkine_all(robot, q + h * qd)
-    F = fkine_all(robot, q)
+    F0, F1 = robot.fkine_all(q - h * qd), robot.fkine_all(q + h * qd)
+    F = robot.fkine_all(q)
     T = 0.0
     for i in range(6):
         c0 = F0[i, :3, :3] @ com[i] + F0[i, :3, 3]

@@ -6,14 +6,13 @@ from hypothesis import strategies as st
 from tests.helpers import random_q, rotation_error
 from weldplace.errors import UnsupportedRobotError
 from weldplace.geometry import wrap_angle
-from weldplace.robot.ik import CONFIGURATIONS, configuration_index, ikine_a, wrist_centre
-from weldplace.robot.kinematics import fkine, fkine_all
+from weldplace.robot.ik import CONFIGURATIONS, configuration_index, wrist_centre
 from weldplace.robot.model import Robot
 
 
 def _roundtrip_errors(robot, T, sol):
     """Position [m] and rotation [rad] errors of fk(ik(T)) on every reachable branch."""
-    Tk = fkine(robot, np.nan_to_num(sol.q))
+    Tk = robot.fkine(np.nan_to_num(sol.q))
     pos = np.linalg.norm(Tk[..., :3, 3] - T[:, None, :3, 3], axis=-1)
     rot = rotation_error(
         Tk[..., :3, :3], np.broadcast_to(T[:, None, :3, :3], Tk[..., :3, :3].shape)
@@ -23,8 +22,8 @@ def _roundtrip_errors(robot, T, sol):
 
 def test_roundtrip_all_branches_1000_poses(robot):
     q = random_q(robot, 1000, seed=10)
-    T = fkine(robot, q)
-    sol = ikine_a(robot, T)
+    T = robot.fkine(q)
+    sol = robot.ikine_a(T)
     assert sol.q.shape == (1000, 8, 6)
     # The shoulder that made the pose gives 4 solutions (elbow x wrist); the other
     # shoulder gives 4 more only when the wrist is also in reach from behind.
@@ -44,13 +43,13 @@ def test_roundtrip_all_branches_1000_poses(robot):
 
 def test_branch_names(robot):
     q = random_q(robot, 400, seed=11)
-    T = fkine(robot, q)
-    sol = ikine_a(robot, T)
+    T = robot.fkine(q)
+    sol = robot.ikine_a(T)
     w = wrist_centre(robot, T)
     for k, name in enumerate(CONFIGURATIONS):
         shoulder, elbow, wrist = name.split("/")
         ok = sol.reachable[:, k]
-        frames = fkine_all(robot, sol.q[ok, k])
+        frames = robot.fkine_all(sol.q[ok, k])
         x1 = frames[:, 0, :3, 0]
         in_front = np.einsum("ij,ij->i", w[ok], x1) > 0
         assert np.all(in_front == (shoulder == "front")), name
@@ -80,8 +79,8 @@ def test_branch_names(robot):
 def test_roundtrip_property(robot, u):
     lo, hi = robot.qlim[:, 0], robot.qlim[:, 1]
     q = lo + (hi - lo) * (np.array(u) + 1.0) / 2.0
-    T = fkine(robot, q)[None]
-    sol = ikine_a(robot, T)
+    T = robot.fkine(q)[None]
+    sol = robot.ikine_a(T)
     pos, rot = _roundtrip_errors(robot, T, sol)
     assert pos.max() < 1e-9 and rot.max() < 1e-9
     assert sol.reachable.any()
@@ -90,7 +89,7 @@ def test_roundtrip_property(robot, u):
 def test_unreachable_pose_is_nan(robot):
     T = np.eye(4)
     T[:3, 3] = [10.0, 0.0, 1.0]
-    sol = ikine_a(robot, T)
+    sol = robot.ikine_a(T)
     assert not sol.reachable.any() and not sol.within_limits.any()
     assert np.isnan(sol.q).all()
 
@@ -98,7 +97,7 @@ def test_unreachable_pose_is_nan(robot):
 def test_wrist_joints_take_one_more_turn(robot):
     # q4 = 200° is represented as -160° and is within the ±360° limits
     q = np.array([0.1, 0.2, -0.3, np.deg2rad(200.0), 0.5, np.deg2rad(-250.0)])
-    sol = ikine_a(robot, fkine(robot, q)[None])
+    sol = robot.ikine_a(robot.fkine(q)[None])
     k = np.nanargmin(np.max(np.abs(wrap_angle(sol.q[0] - q)), axis=-1))
     assert sol.within_limits[0, k]
     assert np.all(np.abs(sol.q[0, k]) <= np.pi)
@@ -106,7 +105,7 @@ def test_wrist_joints_take_one_more_turn(robot):
 
 def test_joint_limits_mark_branches(robot):
     q = np.array([0.0, np.deg2rad(80.0), np.deg2rad(60.0), 0.0, 0.3, 0.0])
-    sol = ikine_a(robot, fkine(robot, q)[None])
+    sol = robot.ikine_a(robot.fkine(q)[None])
     assert sol.within_limits[0].sum() < sol.reachable[0].sum()
     for k in np.flatnonzero(sol.within_limits[0]):
         qk = sol.q[0, k]
@@ -132,7 +131,7 @@ def test_unsupported_geometry_raises(robot, field, index, value):
     bad = Robot.from_mdh(robot.name, **rows, stiffness=robot.stiffness, qlim=robot.qlim,
                          tool=robot.tool)  # fmt: skip
     with pytest.raises(UnsupportedRobotError, match="spherical wrist"):
-        ikine_a(bad, np.eye(4))
+        bad.ikine_a(np.eye(4))
 
 
 def test_elbow_branch_survives_wrist_over_joint_2(robot):
@@ -143,12 +142,12 @@ def test_elbow_branch_survives_wrist_over_joint_2(robot):
     q[:, 1] = np.deg2rad(-40.0 + 120.0 * t)  # shoulder swings from leaning back to forward
     q[:, 2] = np.deg2rad(-40.0)  # fixed elbow angle: beta stays negative
     q[:, 4] = 0.6
-    T = fkine(robot, q)
-    frames = fkine_all(robot, q)
+    T = robot.fkine(q)
+    frames = robot.fkine_all(q)
     x1 = frames[:, 0, :3, 0]
     h = np.einsum("ij,ij->i", (frames[:, 3, :3, 3] - frames[:, 1, :3, 3])[:, :2], x1[:, :2])
     assert h.min() < -0.1 and h.max() > 0.1  # the wrist centre crosses over joint 2
-    sol = ikine_a(robot, T)
+    sol = robot.ikine_a(T)
     k = configuration_index("front/up/noflip")
     assert np.all(np.abs(wrap_angle(sol.q[:, k] - q)).max(axis=1) < 1e-7)
     # the other elbow branch never matches this motion

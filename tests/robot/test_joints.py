@@ -12,7 +12,6 @@ from weldplace.errors import RobotFileError, UnsupportedRobotError
 from weldplace.geometry import homogeneous, rotx, rotz
 from weldplace.objective.problem import Problem
 from weldplace.robot.ik import check_ik_family
-from weldplace.robot.kinematics import fkine, jacob0
 from weldplace.robot.model import Joint, Robot, parse_robot
 from weldplace.seams.builtin import curved_panel
 
@@ -37,8 +36,8 @@ def test_a_general_joint_has_no_mdh_row_but_the_same_kinematics(robot):
     general = Robot("flipped", joints, robot.tool)
     assert joints[2].mdh() is None and not general.has_mdh
     q = random_q(robot, 20, seed=1)
-    np.testing.assert_allclose(fkine(general, q), fkine(robot, q), atol=1e-12)
-    np.testing.assert_allclose(jacob0(general, q), jacob0(robot, q), atol=1e-12)
+    np.testing.assert_allclose(general.fkine(q), robot.fkine(q), atol=1e-12)
+    np.testing.assert_allclose(general.jacob0(q), robot.jacob0(q), atol=1e-12)
     with pytest.raises(UnsupportedRobotError, match="modified DH form"):
         check_ik_family(general)
 
@@ -52,8 +51,8 @@ def test_base_transform_moves_the_arm(robot):
         base=homogeneous(np.eye(3), [0.0, 0.0, 0.2]),
     )  # fmt: skip
     q = random_q(robot, 20, seed=2)
-    np.testing.assert_allclose(fkine(based, q), fkine(robot, q), atol=1e-12)
-    np.testing.assert_allclose(based.ikine_a(fkine(robot, q)).q, robot.ikine_a(fkine(robot, q)).q,
+    np.testing.assert_allclose(based.fkine(q), robot.fkine(q), atol=1e-12)
+    np.testing.assert_allclose(based.ikine_a(robot.fkine(q)).q, robot.ikine_a(robot.fkine(q)).q,
                                atol=1e-9)  # fmt: skip
 
 

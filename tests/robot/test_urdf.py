@@ -10,7 +10,6 @@ from tests.helpers import random_q, rotation_error
 from weldplace.errors import RobotFileError, UnsupportedRobotError
 from weldplace.robot.controller import controller_angles
 from weldplace.robot.dynamics import mass_matrix
-from weldplace.robot.kinematics import fkine_all
 from weldplace.robot.model import parse_robot
 from weldplace.robot.urdf import urdf_robot
 from weldplace.robot.writer import robot_toml
@@ -102,7 +101,7 @@ def test_kuka_like_inertias_are_carried_over():
 def test_tool_link_option():
     r = urdf_robot(KUKA, K, tool="link_6")
     q = random_q(r, 20, seed=1)
-    frames = fkine_all(r, q)
+    frames = r.fkine_all(q)
     theirs = yourdfpy_fk(KUKA, controller_angles(r, q), link="link_6")
     np.testing.assert_allclose(frames[:, 6, :3, 3], theirs[:, :3, 3], atol=1e-9)
 

@@ -9,7 +9,6 @@ from weldplace.cell.placement import placement_pose
 from weldplace.geometry import wrap_angle
 from weldplace.objective.compensate import compensate_placement
 from weldplace.objective.problem import Problem
-from weldplace.robot.kinematics import fkine
 from weldplace.seams.builtin import curved_panel, saddle
 from weldplace.stability.compensation import CONVERGED, apply_twist, compensate, twist
 from weldplace.stability.deflection import pose_deflection
@@ -19,7 +18,7 @@ OPTIMUM = np.array([1.54, 0.0, 0.56, 0.0, -35.7, -18.2])
 
 
 def test_twist_round_trip(robot):
-    Ta, Tb = fkine(robot, random_q(robot, 20, 1)), fkine(robot, random_q(robot, 20, 2))
+    Ta, Tb = robot.fkine(random_q(robot, 20, 1)), robot.fkine(random_q(robot, 20, 2))
     np.testing.assert_allclose(apply_twist(Tb, twist(Ta, Tb)), Ta, atol=1e-12)
     e = twist(Ta, Tb)
     angle = np.linalg.norm(e[:, 3:], axis=1)
@@ -41,7 +40,7 @@ def test_deflected_command_lands_on_the_seam(robot, seam):
     path = compensate_placement(problem, P)
     assert path.result.converged and path.result.iterations <= 10
     q = path.result.q
-    reached = fkine(robot, q + pose_deflection(robot, q, problem.force).dtheta)
+    reached = robot.fkine(q + pose_deflection(robot, q, problem.force).dtheta)
     T = placement_pose(P) @ problem.seam.poses
     assert np.abs(reached[:, :3, 3] - T[:, :3, 3]).max() <= 1e-6
     ang = Rotation.from_matrix(reached[:, :3, :3] @ np.swapaxes(T[:, :3, :3], 1, 2)).magnitude()
@@ -56,7 +55,7 @@ def test_deflected_command_lands_on_the_seam(robot, seam):
 
 def test_torque_is_compensated_too(robot):
     q = random_q(robot, 10, 3)
-    T = fkine(robot, q)
+    T = robot.fkine(q)
     res = compensate(robot, T, 0, PAPER_FORCE, torque=400.0)
     ok = res.status == CONVERGED
     assert ok.any()

@@ -6,7 +6,6 @@ from scipy.spatial.transform import Rotation
 
 from tests.helpers import random_q
 from weldplace.objective.problem import Problem
-from weldplace.robot.kinematics import fkine
 from weldplace.seams.builtin import curved_panel
 from weldplace.stability.deflection import pose_deflection
 from weldplace.stability.directions import PAPER_TCP, feed_directions
@@ -49,7 +48,7 @@ def test_linearisation_on_the_default_case(robot):
     ev = problem.evaluate(FEASIBLE)
     q = ev.q[0]
     d = pose_deflection(robot, q, problem.force)
-    dp, dphi = _twist(fkine(robot, q + d.dtheta), fkine(robot, q))
+    dp, dphi = _twist(robot.fkine(q + d.dtheta), robot.fkine(q))
     err = np.linalg.norm(dp - d.dx[:, :3], axis=-1)
     assert np.all(err <= 0.01 * d.norm), (err / d.norm).max()
     np.testing.assert_allclose(dphi, d.dx[:, 3:], atol=0.01 * np.abs(d.dx[:, 3:]).max())
@@ -65,7 +64,7 @@ def test_against_virtual_work_and_small_force_fk(robot, torque):
     q = random_q(robot, 5, seed=7)
     force = WeldForce(F_d=3000.0, F_r=700.0, F_l=-900.0)
     d = pose_deflection(robot, q, force, torque)
-    T0 = fkine(robot, q)
+    T0 = robot.fkine(q)
     F_b = T0[:, :3, :3] @ force.tool_vector
     M_b = torque * T0[:, :3, 2]
     h = 1e-6
@@ -73,12 +72,12 @@ def test_against_virtual_work_and_small_force_fk(robot, torque):
     for i in range(6):
         e = np.zeros(6)
         e[i] = h
-        dp_p, dr_p = _twist(fkine(robot, q + e), T0)
-        dp_m, dr_m = _twist(fkine(robot, q - e), T0)
+        dp_p, dr_p = _twist(robot.fkine(q + e), T0)
+        dp_m, dr_m = _twist(robot.fkine(q - e), T0)
         tau[:, i] = (np.sum(F_b * (dp_p - dp_m), -1) + np.sum(M_b * (dr_p - dr_m), -1)) / (2 * h)
     np.testing.assert_allclose(d.dtheta, tau / robot.stiffness, rtol=1e-6, atol=1e-14)
     eps = 1e-3  # the small force: ε W
-    dp, dphi = _twist(fkine(robot, q + eps * d.dtheta), T0)
+    dp, dphi = _twist(robot.fkine(q + eps * d.dtheta), T0)
     np.testing.assert_allclose(dp / eps, d.dx[:, :3], rtol=1e-3, atol=1e-3 * d.norm.max())
     np.testing.assert_allclose(dphi / eps, d.dx[:, 3:], atol=1e-3 * np.abs(d.dx[:, 3:]).max())
 

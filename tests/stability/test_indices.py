@@ -5,8 +5,6 @@ import pytest
 
 from tests.helpers import random_q
 from weldplace.geometry import inv_pose
-from weldplace.robot.ik import ikine_a
-from weldplace.robot.kinematics import fkine, fkine_all, jacob0
 from weldplace.stability.directions import BENCH_S, BENCH_TCP, PAPER_S, PAPER_TCP, feed_directions
 from weldplace.stability.indices import (
     N_PER_UM,
@@ -36,10 +34,10 @@ def test_directional_stiffness_from_fk_deflection(robot):
     """L_e = |F| / |Δp| where Δp comes from deflecting the joints and re-running FK."""
     force = WeldForce()
     for q in random_q(robot, 20, seed=20):
-        F_b = fkine(robot, q)[:3, :3] @ force.tool_vector
+        F_b = robot.fkine(q)[:3, :3] @ force.tool_vector
         F_b *= 1e-3  # keep joint deflections tiny so FK is linear
-        dq = (jacob0(robot, q)[:3].T @ F_b) / robot.stiffness  # Eq. 5-6
-        dp = fkine(robot, q + dq)[:3, 3] - fkine(robot, q)[:3, 3]
+        dq = (robot.jacob0(q)[:3].T @ F_b) / robot.stiffness  # Eq. 5-6
+        dp = robot.fkine(q + dq)[:3, 3] - robot.fkine(q)[:3, 3]
         expected = np.linalg.norm(F_b) / np.linalg.norm(dp) / N_PER_UM
         assert float(pose_indices(robot, q, force).L_e) == pytest.approx(expected, rel=1e-5)
 
@@ -48,7 +46,7 @@ def test_force_arms_in_joint_frames(robot):
     """Eq. 15 literally: P and F expressed in joint frame i, |(P × F)_z| / |F_xy|."""
     q = random_q(robot, 30, seed=21)
     ind = pose_indices(robot, q)
-    frames = fkine_all(robot, q)
+    frames = robot.fkine_all(q)
     for n in range(len(q)):
         for i, got in ((1, ind.L_a2[n]), (2, ind.L_a3[n])):
             Ti = inv_pose(frames[n, i])
@@ -60,7 +58,7 @@ def test_force_arms_in_joint_frames(robot):
 def test_ellipsoid_bounds_directional_stiffness(robot):
     q = random_q(robot, 50, seed=22)
     ind = pose_indices(robot, q)
-    C = compliance(jacob0(robot, q), robot.stiffness)
+    C = compliance(robot.jacob0(q), robot.stiffness)
     axes, dirs = stiffness_ellipsoid(C)
     assert np.all(np.diff(axes, axis=-1) >= 0)  # ascending: weakest direction first
     assert np.all(ind.L_e >= axes[:, 0] * (1 - 1e-12))
@@ -79,8 +77,8 @@ def test_joint6_leaves_indices_unchanged_for_a_fixed_base_force(robot):
     F_b = np.array([300.0, -1200.0, -4800.0])
     q2 = q.copy()
     q2[:, 5] += 1.234
-    a = frame_indices(fkine_all(robot, q), robot.stiffness, F_b)
-    b = frame_indices(fkine_all(robot, q2), robot.stiffness, F_b)
+    a = frame_indices(robot.fkine_all(q), robot.stiffness, F_b)
+    b = frame_indices(robot.fkine_all(q2), robot.stiffness, F_b)
     np.testing.assert_allclose(b.S, a.S, rtol=1e-12)
     np.testing.assert_allclose(b.L_a, a.L_a, rtol=1e-12)
     # while with the force fixed in the tool frame S does change
@@ -88,8 +86,8 @@ def test_joint6_leaves_indices_unchanged_for_a_fixed_base_force(robot):
 
 
 def test_wrist_flip_leaves_indices_unchanged(robot):
-    T = fkine(robot, random_q(robot, 100, seed=24))
-    sol = ikine_a(robot, T)
+    T = robot.fkine(random_q(robot, 100, seed=24))
+    sol = robot.ikine_a(T)
     ok = sol.reachable[:, 0]
     noflip = pose_indices(robot, sol.q[ok, 0])
     flip = pose_indices(robot, sol.q[ok, 1])
@@ -117,6 +115,6 @@ def test_tilt_changes_the_pose(robot):
     flat = feed_directions(robot, tilt=0.0)[0]
     tilted = feed_directions(robot, tilt=math.radians(2.0))[0]
     assert float(tilted.indices.S) != pytest.approx(float(flat.indices.S), rel=1e-4)
-    T = fkine(robot, tilted.q)
+    T = robot.fkine(tilted.q)
     # spindle top leans toward the feed (+x): the tool axis z gets a -x component
     assert T[0, 2] == pytest.approx(-math.sin(math.radians(2.0)), abs=1e-12)

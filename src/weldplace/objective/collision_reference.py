@@ -103,9 +103,7 @@ def segment_clearances(a, b, radius, Tw, fixture, obstacles, cutoff=math.inf) ->
 def capsule_ends(robot, q: np.ndarray) -> list[tuple[int, np.ndarray, np.ndarray, float]]:
     """``(frame, a, b, radius)`` of every capsule of ``robot`` at joint angles ``q`` [rad],
     ends in the base frame [m]."""
-    from weldplace.robot.kinematics import fkine_all
-
-    frames = fkine_all(robot, q)  # frames 1-6, then the TCP
+    frames = robot.fkine_all(q)  # frames 1-6, then the TCP
     out = []
     for row in robot.capsules:
         f = int(row[0])

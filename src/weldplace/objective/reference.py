@@ -18,7 +18,7 @@ from weldplace.geometry import wrap_angle
 from weldplace.objective import collision_reference as cref
 from weldplace.objective.kernel import COLLISION, JUMP, LIMIT, OK, UNREACHABLE
 from weldplace.objective.problem import AUTO, CELL_WEIGHT, Problem
-from weldplace.robot.ik import configuration_index, ikine_a, wrist_centre
+from weldplace.robot.ik import configuration_index, wrist_centre
 from weldplace.stability.deflection import pose_deflection
 from weldplace.stability.indices import pose_indices
 from weldplace.tolerances import ANGLE_TOL, CELL_TOL, TIE_TOL
@@ -109,7 +109,7 @@ def _one_configuration(problem: Problem, T: np.ndarray, k: int, P: np.ndarray):
     excess = np.zeros(n)
     theta5 = []
     for i in range(n):
-        sol = ikine_a(robot, T[i])
+        sol = robot.ikine_a(T[i])
         if sol.reachable[k]:
             reach[i] = True
             q[i] = sol.q[k]

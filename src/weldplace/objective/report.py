@@ -194,13 +194,13 @@ def ellipsoid_at(problem: Problem, ev: Evaluation, i: int, k: int = 0) -> dict:
     """Stiffness ellipsoid (Eq. 10–12) at seam point ``i`` of placement ``k`` of ``ev``:
     semi-axes [N/µm] weakest first, their directions (columns), the unit force direction
     in the base frame and L_e [N/µm] along it."""
-    from weldplace.robot.kinematics import fkine_all, jacob0_from_frames
+    from weldplace.robot.kinematics import jacob0_from_frames
     from weldplace.stability.indices import compliance, directional_stiffness, stiffness_ellipsoid
 
     q = ev.q[k, i]
     if np.any(np.isnan(q)):
         raise ValueError(f"seam point {i + 1} is out of reach: no ellipsoid")
-    frames = fkine_all(problem.robot, q)
+    frames = problem.robot.fkine_all(q)
     C = compliance(jacob0_from_frames(frames), problem.robot.stiffness)
     axes, dirs = stiffness_ellipsoid(C)
     F_b = frames[6, :3, :3] @ problem.force.tool_vector
@@ -217,14 +217,12 @@ def ellipsoid_at(problem: Problem, ev: Evaluation, i: int, k: int = 0) -> dict:
 def robot_chains(problem: Problem, ev: Evaluation, points, k: int = 0) -> list[np.ndarray]:
     """Joint origins and TCP ``(8, 3)`` [m] of the robot at each seam point in ``points``
     (base origin first), for drawing the arm."""
-    from weldplace.robot.kinematics import fkine_all
-
     out = []
     for i in points:
         q = ev.q[k, i]
         if np.any(np.isnan(q)):
             continue
-        frames = fkine_all(problem.robot, q)
+        frames = problem.robot.fkine_all(q)
         out.append(np.vstack([np.zeros(3), frames[:, :3, 3]]))
     return out
 

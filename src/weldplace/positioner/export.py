@@ -8,7 +8,6 @@ import numpy as np
 from weldplace.cell.placement import placement_pose
 from weldplace.objective.report import placed_geometry
 from weldplace.robot.controller import controller_angles, convention
-from weldplace.robot.kinematics import fkine_all
 
 PLACEMENT_COLUMNS = ("wx_mm", "wy_mm", "wz_mm", "wA_deg", "wB_deg", "wC_deg")
 
@@ -60,7 +59,7 @@ def cell_views(problem, placements, q, picks) -> list[dict]:
     [m]), the seam and fixture corners placed as at that point, in the robot base frame."""
     out = []
     for i in picks:
-        frames = fkine_all(problem.robot, q[i])
+        frames = problem.robot.fkine_all(q[i])
         geo = placed_geometry(problem, placements[i])
         out.append(
             {"point": int(i) + 1, "chain": np.vstack([np.zeros(3), frames[:, :3, 3]]), **geo}

@@ -18,7 +18,6 @@ from weldplace.cell.placement import placement_pose
 from weldplace.plots.view3d import WORKPIECE, box_mesh, lathe_mesh, segment_mesh
 from weldplace.robot.capsules import TOOL_FRAME
 from weldplace.robot.controller import controller_angles
-from weldplace.robot.kinematics import fkine_all
 
 #: radius of the link skeleton drawn between joint origins [m]
 SKELETON_RADIUS = 0.035
@@ -94,7 +93,7 @@ def robot_bodies(robot) -> list[Body]:
     In the MDH convention the next joint's origin is fixed in the previous frame, so the
     skeleton needs no joint angles; it is read from the pose at q = 0.
     """
-    F = np.concatenate([robot.base[None], fkine_all(robot, np.zeros(6))])
+    F = np.concatenate([robot.base[None], robot.fkine_all(np.zeros(6))])
     out = []
     for i in range(7):
         rel = np.linalg.solve(F[i], F[i + 1])[:3, 3]
@@ -154,7 +153,7 @@ def fixture_body(seam) -> Body | None:
 def robot_frames(robot, q: np.ndarray) -> np.ndarray:
     """``(n, 8, 4, 4)``: robot base, joint frames 1–6 and TCP for joint angles ``q (n, 6)``
     [rad] (NaN rows stay NaN)."""
-    F = fkine_all(robot, np.nan_to_num(q))
+    F = robot.fkine_all(np.nan_to_num(q))
     F[~np.isfinite(q).all(axis=1)] = np.nan
     base = np.broadcast_to(robot.base, (len(q), 1, 4, 4))
     return np.concatenate([base, F], axis=1)

@@ -11,7 +11,6 @@ from __future__ import annotations
 import numpy as np
 
 from weldplace.errors import RobotFileError
-from weldplace.robot.kinematics import fkine_all
 from weldplace.robot.model import Robot
 
 
@@ -40,7 +39,7 @@ def link_inertials(robot: Robot) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 def mass_matrix(robot: Robot, q: np.ndarray) -> np.ndarray:
     """Joint-space mass matrix ``(..., 6, 6)`` [kg·m²] at joint angles ``q : (..., 6)`` [rad]."""
     mass, com, inertia = link_inertials(robot)
-    frames = fkine_all(robot, q)[..., :6, :, :]
+    frames = robot.fkine_all(q)[..., :6, :, :]
     R, o = frames[..., :3, :3], frames[..., :3, 3]
     if robot.has_mdh:
         z = R[..., :, 2]

@@ -14,7 +14,6 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from weldplace.robot.kinematics import fkine
 from weldplace.robot.model import Robot
 from weldplace.stability.deflection import pose_deflection
 from weldplace.stability.indices import PAPER_FORCE, WeldForce
@@ -69,7 +68,7 @@ def _deflected(robot, T_c, k, force, torque):
     ok = sol.reachable[:, k]
     qs = np.where(ok[:, None], q, 0.0)
     d = pose_deflection(robot, qs, force, torque)
-    return q, ok, fkine(robot, qs + d.dtheta)
+    return q, ok, robot.fkine(qs + d.dtheta)
 
 
 def _residual(T, reached):

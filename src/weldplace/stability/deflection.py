@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from weldplace.robot.kinematics import fkine_all, jacob0_from_frames
+from weldplace.robot.kinematics import jacob0_from_frames
 from weldplace.robot.model import Robot
 from weldplace.stability.indices import PAPER_FORCE, WeldForce
 
@@ -61,6 +61,6 @@ def pose_deflection(
 ) -> Deflection:
     """Deflection of joint configurations ``q (..., 6)`` [rad] under ``force`` (constant in
     the tool frame) and the spindle ``torque`` [N·m] about the tool axis."""
-    frames = fkine_all(robot, q)
+    frames = robot.fkine_all(q)
     W = wrench(frames[..., 6, :3, :3], force.tool_vector, torque)
     return frame_deflection(frames, robot.stiffness, W)

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from weldplace.robot.kinematics import fkine_all, jacob0_from_frames
+from weldplace.robot.kinematics import jacob0_from_frames
 from weldplace.robot.model import Robot
 
 #: N/m → N/µm
@@ -100,7 +100,7 @@ def pose_indices(robot: Robot, q: np.ndarray, force: WeldForce = PAPER_FORCE) ->
 
     The force is constant in the tool frame, so ``F_b = R_tcp · F_t`` (Eq. 13).
     """
-    frames = fkine_all(robot, q)
+    frames = robot.fkine_all(q)
     F_b = np.einsum("...ij,j->...i", frames[..., 6, :3, :3], force.tool_vector)
     return frame_indices(frames, robot.stiffness, F_b)
 
