@@ -25,7 +25,7 @@ import numba
 import numpy as np
 
 from weldplace.cell.cell import Cell
-from weldplace.objective import kernel
+from weldplace.objective import kernel, layout
 from weldplace.objective.problem import Problem
 from weldplace.objective.reference import reference_evaluate
 from weldplace.robot.model import load_robot
@@ -108,7 +108,7 @@ def main() -> None:
     # the kernel alone, with and without the deflection rows, interleaved (same
     # conditions), with the arm/tool collision check on (the default) and off
     X = np.ascontiguousarray(swarm)
-    out = kernel.allocate(BATCH, n, BATCH)
+    out = layout.allocate(BATCH, n, BATCH)
     for label, base in (("collision on", problem._input), ("collision off", bare._input)):
         inputs = {"with": base, "without": base._replace(deflect=False)}
         for inp in inputs.values():

@@ -5,7 +5,7 @@ import pytest
 
 from weldplace.cell.collision import FIXTURE, TARGET_STRIDE
 from weldplace.cell.obstacles import Box, Cylinder
-from weldplace.objective.kernel import COLLISION, OK
+from weldplace.objective.codes import Failure
 from weldplace.objective.reference import reference_evaluate
 from weldplace.objective.report import point_failures
 from weldplace.objective.spec import ProblemSpec
@@ -45,7 +45,7 @@ def test_kernel_matches_reference(P, obstacles):
     problem = ProblemSpec(spacing_mm=40.0, obstacles=obstacles).build()
     ev = problem.evaluate(P)
     ref = reference_evaluate(problem, P)
-    hit = ref.reason == COLLISION
+    hit = ref.reason == Failure.COLLISION
     assert hit.any()
     np.testing.assert_array_equal(ev.reason[0], ref.reason)
     np.testing.assert_array_equal(ev.reason_joint[0][hit], ref.reason_joint[hit])
@@ -65,4 +65,4 @@ def test_margin_is_a_setting():
     at0 = ProblemSpec(collision_margin_mm=0.0).build().evaluate(REJECTED)
     big = ProblemSpec(collision_margin_mm=200.0).build().evaluate(REJECTED)
     assert 0 < at0.collisions[0] <= at10.collisions[0] < big.collisions[0]
-    assert np.all((at0.reason[0] == OK) | (at10.reason[0] != OK))
+    assert np.all((at0.reason[0] == Failure.OK) | (at10.reason[0] != Failure.OK))

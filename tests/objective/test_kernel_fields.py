@@ -1,6 +1,6 @@
 """Every field of the kernel's named output against the plain per-pose reference.
 
-A new field of `kernel.KernelOutput` fails `test_every_field_has_a_check` until it gets a
+A new field of `layout.KernelOutput` fails `test_every_field_has_a_check` until it gets a
 comparison here.
 """
 
@@ -9,7 +9,7 @@ import pytest
 
 from tests.objective.test_kernel import placements
 from weldplace.geometry import wrap_angle
-from weldplace.objective import kernel
+from weldplace.objective import kernel, layout
 from weldplace.objective.problem import AUTO, Problem
 from weldplace.objective.reference import reference_evaluate
 from weldplace.seams.builtin import curved_panel
@@ -22,7 +22,7 @@ def case(robot):
     # a spindle torque, so that the wrench's moment part is checked too (SPEC §9)
     problem = Problem(robot, curved_panel(spacing=0.04), configuration=AUTO, torque=150.0)
     X = placements(problem, M, seed=3)
-    out = kernel.allocate(M, problem.seam.n, M)
+    out = layout.allocate(M, problem.seam.n, M)
     kernel.evaluate_batch(np.ascontiguousarray(X), problem._input, out)
     return out, [reference_evaluate(problem, P) for P in X]
 
@@ -56,11 +56,11 @@ CHECKS = {
 
 
 def test_every_field_has_a_check():
-    assert set(CHECKS) == set(kernel.KernelOutput._fields)
-    assert kernel.INDEX_ROWS == ("L_e", "L_a2", "L_a3", "S", "theta5")
+    assert set(CHECKS) == set(layout.KernelOutput._fields)
+    assert layout.INDEX_ROWS == ("L_e", "L_a2", "L_a3", "S", "theta5")
 
 
-@pytest.mark.parametrize("field", kernel.KernelOutput._fields)
+@pytest.mark.parametrize("field", layout.KernelOutput._fields)
 def test_field_matches_reference(case, field):
     out, refs = case
     values = getattr(out, field)
@@ -82,10 +82,10 @@ def test_pack_names_every_input(robot):
 def test_deflection_switch_off_leaves_the_rest(robot):
     problem = Problem(robot, curved_panel(spacing=0.04))
     X = np.ascontiguousarray(placements(problem, 4, seed=5))
-    on, off = kernel.allocate(4, problem.seam.n, 4), kernel.allocate(4, problem.seam.n, 4)
+    on, off = layout.allocate(4, problem.seam.n, 4), layout.allocate(4, problem.seam.n, 4)
     kernel.evaluate_batch(X, problem._input, on)
     kernel.evaluate_batch(X, problem._input._replace(deflect=False), off)
-    for name in kernel.KernelOutput._fields:
+    for name in layout.KernelOutput._fields:
         if name == "deviation":  # left unwritten
             continue
         if name == "max_lateral":

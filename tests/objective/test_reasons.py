@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from weldplace.cell.placement import placement_pose
-from weldplace.objective.kernel import JUMP, LIMIT, OK, UNREACHABLE
+from weldplace.objective.codes import Failure
 from weldplace.objective.problem import Problem
 from weldplace.objective.report import point_failures
 from weldplace.robot.ik import wrist_centre
@@ -37,7 +37,7 @@ def test_wrist_over_joint_2_stays_feasible(problem, robot):
 def test_unreachable_points_say_by_how_much(problem, robot):
     P = np.array([5.0, 0.0, 0.5, 0.0, -40.0, 0.0])
     ev = problem.evaluate(P)
-    assert np.all(ev.reason[0] == UNREACHABLE) and ev.ik_violations[0] == problem.n_points
+    assert np.all(ev.reason[0] == Failure.UNREACHABLE) and ev.ik_violations[0] == problem.n_points
     failures = point_failures(problem, P, ev)
     # independent: distance from joint 2 to the wrist centre minus the arm's full reach
     w = wrist_centre(robot, placement_pose(P) @ problem.seam.poses)
@@ -62,25 +62,26 @@ def test_limit_and_jump_reasons_name_the_joint(problem, robot):
         for i, f in enumerate(failures):
             code = ev.reason[k, i]
             if f is None:
-                assert code == OK
+                assert code == Failure.OK
                 continue
             seen.add(f["reason"])
-            if code == LIMIT:
+            if code == Failure.LIMIT:
                 j = f["joint"] - 1
                 q = ev.q[k, i, j]  # the followed joint value, past its limit by by_deg
                 lo, hi = robot.qlim[j]
                 assert f["by_deg"] == pytest.approx(math.degrees(max(lo - q, q - hi)), rel=1e-9)
-            elif code == JUMP:
+            elif code == Failure.JUMP:
                 j = f["joint"] - 1
-                prev = max(p for p in range(i) if ev.reason[k, p] != UNREACHABLE)
+                prev = max(p for p in range(i) if ev.reason[k, p] != Failure.UNREACHABLE)
                 step = abs(ev.q[k, i, j] - ev.q[k, prev, j])
                 assert f["step_deg"] == pytest.approx(math.degrees(step), rel=1e-9)
                 assert f["step_deg"] > problem.max_step_deg
     assert {"joint limit", "jump", "unreachable"} <= seen
     # a jump is never counted as an IK violation
-    np.testing.assert_array_equal(ev.jumps, np.sum(ev.reason == JUMP, axis=1))
+    np.testing.assert_array_equal(ev.jumps, np.sum(ev.reason == Failure.JUMP, axis=1))
     np.testing.assert_array_equal(
-        ev.ik_violations, np.sum((ev.reason == UNREACHABLE) | (ev.reason == LIMIT), axis=1)
+        ev.ik_violations,
+        np.sum((ev.reason == Failure.UNREACHABLE) | (ev.reason == Failure.LIMIT), axis=1),
     )
 
 

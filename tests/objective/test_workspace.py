@@ -8,7 +8,7 @@ import pytest
 
 from weldplace.cell.obstacles import Box
 from weldplace.errors import InputError, StudyError
-from weldplace.objective.kernel import COLLISION, LIMIT, UNREACHABLE
+from weldplace.objective.codes import Failure
 from weldplace.objective.reference import reference_evaluate
 from weldplace.objective.spec import ProblemSpec
 from weldplace.objective.workspace import (
@@ -66,13 +66,13 @@ def _reference_code(ref) -> int:
     """The map's reason from the plain reference, written out here independently."""
     if ref.feasible:
         return CODE["ok"]
-    if np.any(ref.reason == UNREACHABLE):
+    if np.any(ref.reason == Failure.UNREACHABLE):
         return CODE["unreachable"]
-    if np.any(ref.reason == LIMIT):
+    if np.any(ref.reason == Failure.LIMIT):
         return CODE["joint limit"]
     if ref.cell_violation > CELL_TOL:
         return CODE["cell"]
-    assert np.any(ref.reason == COLLISION)
+    assert np.any(ref.reason == Failure.COLLISION)
     return CODE["collision"]
 
 

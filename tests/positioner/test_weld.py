@@ -130,11 +130,30 @@ def test_linkage_needs_one_configuration(small):
         Linkage(replace(small.problem, configuration="auto"), small.positioner, BASE)
 
 
-def test_cell_code_is_apart_from_the_kernel_codes():
+def test_cell_and_collision_read_apart():
     """A collision and a cell failure must not read alike in the no-path message."""
-    from weldplace.objective import kernel
-    from weldplace.positioner.weld import _REASON, CELL_CODE
+    from weldplace.objective.codes import Failure
 
-    codes = {kernel.OK, kernel.UNREACHABLE, kernel.LIMIT, kernel.JUMP, kernel.COLLISION}
-    assert CELL_CODE not in codes
-    assert set(_REASON) == codes - {kernel.OK} and "collision" in _REASON[kernel.COLLISION]
+    assert Failure.CELL != Failure.COLLISION
+    assert "collision" in Failure.COLLISION.label and "cell" in Failure.CELL.label
+
+
+def test_follow_path_is_the_kernels_check_in_its_dtypes():
+    from weldplace.objective.codes import Failure
+    from weldplace.objective.kernel import follow_path
+
+    q = np.zeros((6, 6))
+    q[:, 0] = np.linspace(0.0, 0.05, 6)
+    q[3:, 1] = 1.0  # joint 2 jumps 1 rad at point 4
+    q[:, 2] = 2 * np.pi + 0.01  # a whole turn off: followed back inside ±π
+    qlim = np.tile([-3.0, 3.0], (6, 1))
+    qlim[0] = [-1.0, 0.025]  # joint 1 leaves its limit from point 4
+    path = follow_path(q, qlim, 0.1)
+    assert path.code.dtype == np.int8 and path.joint.dtype == np.int16
+    assert np.allclose(path.q[:, 2], 0.01)
+    assert path.code.tolist() == [0, 0, 0, Failure.LIMIT, Failure.LIMIT, Failure.LIMIT]
+    assert path.joint.tolist() == [-1, -1, -1, 0, 0, 0]
+    q[:, 0] = 0.0
+    path = follow_path(q, qlim, 0.1)
+    assert path.code[3] == Failure.JUMP and path.joint[3] == 1
+    assert path.amount[3] == pytest.approx(1.0)

@@ -8,7 +8,10 @@ vectorise the point loop. `weldplace.objective.reference` holds the plain per-po
 version; the tests tie the two together. Beside S each point gets the TCP deflection under
 the welding wrench (SPEC §9, `tcp_deflection`), from the same joint axes in the same pass.
 
-The kernel is specialised to the analytic-IK robot family (`robot.ik.check_ik_family`).
+The kernel is specialised to the analytic-IK robot family (`robot.ik.check_ik_family`). Its
+input and output tuples and the rows of its per-point buffer are laid out, in plain Python,
+in `weldplace.objective.layout`; its per-point codes are `weldplace.objective.codes.Failure`.
+`follow_path` is the entry for a caller with one path of joint angles (the positioner).
 """
 
 from __future__ import annotations
@@ -18,11 +21,25 @@ from typing import NamedTuple
 
 import llvmlite.binding as llvm
 import numpy as np
-from numba import literally, njit, prange
+from numba import literally, prange
 
 from weldplace.cell import collision
 from weldplace.cell.keepout import cell_violation
-from weldplace.cell.obstacles import obstacle_arrays, obstacle_intrusions
+from weldplace.cell.obstacles import obstacle_intrusions
+from weldplace.jitcache import njit
+from weldplace.objective.codes import Failure
+from weldplace.objective.layout import (
+    INDEX_ROWS,
+    N_DEV,
+    N_ROWS,
+    ROW_DEFICIT,
+    ROW_DEV,
+    ROW_LAT,
+    ROW_LE,
+    ROW_Q,
+    ROW_S,
+    ROW_TH5,
+)
 from weldplace.tolerances import ANGLE_TOL, REACH_TOL, SINGULAR_TOL, TIE_TOL
 
 # The point loop reads 12 seam rows and writes 12 output rows. LLVM's default limit on
@@ -31,186 +48,11 @@ from weldplace.tolerances import ANGLE_TOL, REACH_TOL, SINGULAR_TOL, TIE_TOL
 llvm.set_option("", "--vectorize-memory-check-threshold=512")
 
 TWO_PI = 2.0 * math.pi
-#: rows of the per-point buffer, by name: joint angles [rad], L_e [N/µm], L_a2, L_a3 [m],
-#: S, theta5 [rad], reach deficit |cos β| − 1 (0 where reachable)
-ROWS = ("q1", "q2", "q3", "q4", "q5", "q6", "L_e", "L_a2", "L_a3", "S", "theta5", "deficit")
-# deflection (SPEC §9): TCP deviation in the tool frame [m], its norm [m], tilt error [rad]
-DEV_ROWS = ("dev_feed", "dev_lateral", "dev_plunge", "dev_norm", "tilt_error")
-ROWS = ROWS + DEV_ROWS
-ROW = {name: i for i, name in enumerate(ROWS)}
-ROW_Q, ROW_LE, ROW_S = ROW["q1"], ROW["L_e"], ROW["S"]
-ROW_TH5, ROW_DEFICIT = ROW["theta5"], ROW["deficit"]
-ROW_DEV, ROW_LAT, N_DEV = ROW["dev_feed"], ROW["dev_lateral"], len(DEV_ROWS)
-N_ROWS = len(ROWS)
-#: the rows copied out per point besides q, in this order, into `KernelOutput.indices`
-INDEX_ROWS = ROWS[ROW_LE : ROW_TH5 + 1]
-#: per-point failure codes, in the order they take precedence (the first reason is kept)
-OK, UNREACHABLE, LIMIT, JUMP, COLLISION = 0, 1, 2, 3, 4
-
-
-class KernelInput(NamedTuple):
-    """Everything the kernel reads about one problem, by name; built by `pack`.
-
-    Lengths in m, angles in rad, stiffness in N·m/rad. The robot enters through the
-    quantities its analytic IK needs (``robot.ik``: ``L3``, ``psi`` from a3 and d4).
-    """
-
-    seam: np.ndarray  #: (12, n) seam poses in the workpiece frame: rotation row-major, position
-    d1: float  #: MDH d of joint 1 (shoulder height)
-    a1: float  #: MDH a of link 1 (shoulder offset)
-    a2: float  #: upper arm length
-    d6: float  #: MDH d of joint 6 (flange offset)
-    L3: float  #: joint 3 → wrist centre length, hypot(a3, d4)
-    psi: float  #: its fixed angle atan2(−d4, a3)
-    cos_psi: float
-    sin_psi: float
-    offset: np.ndarray  #: (6,) joint zero offsets
-    inv_k: np.ndarray  #: (6,) joint compliances 1/K_theta
-    q_lo: np.ndarray  #: (6,) lower joint limits
-    q_hi: np.ndarray  #: (6,) upper joint limits
-    tool_R: np.ndarray  #: (3, 3) tool rotation in the flange frame
-    tool_t: np.ndarray  #: (3,) tool translation in the flange frame
-    force: np.ndarray  #: (3,) welding force in the tool frame [N]
-    configs: np.ndarray  #: (c,) int64 configurations to try (indices into CONFIGURATIONS)
-    max_step: float  #: largest joint step between neighbouring seam points
-    cell_on: bool  #: check floor and keep-out
-    box: np.ndarray  #: (2, 3) fixture box lo, hi in the workpiece frame (zeros if none)
-    has_box: bool
-    radius: float  #: keep-out cylinder radius
-    height: float  #: keep-out cylinder height
-    has_base: bool  #: the robot has a base transform (else MDH frame 0 = base frame)
-    base_R: np.ndarray  #: (3, 3) rotation of the base frame in MDH frame 0 (inverse base)
-    base_t: np.ndarray  #: (3,) its translation
-    torque: float  #: spindle reaction torque about the tool axis [N·m] (SPEC §9)
-    #: compute the deflection rows; off only to time the kernel without them (then
-    #: `KernelOutput.deviation` is left unwritten and `max_lateral` is NaN)
-    deflect: bool
-    # obstacles and arm/tool collision (`cell.obstacles`, `cell.collision`), base frame
-    boxes: np.ndarray  #: (nb, 8) box obstacles (`Box.row`)
-    cyls: np.ndarray  #: (nc, 5) cylinder obstacles (`Cylinder.row`)
-    collide_on: bool  #: check the capsules (cell on, collision on, robot has capsules)
-    caps: np.ndarray  #: (k, 8) capsules: frame (1-6, 7 = TCP), a, b in that frame, radius
-    n_frames: int  #: frames the capsules need (7: the TCP)
-    origins: np.ndarray  #: (6, 4, 4) joint origins (`Joint.origin`): T_i = T_{i-1} O_i Rz(q_i)
-    base: np.ndarray  #: (4, 4) MDH frame 0 in the base frame
-    tool: np.ndarray  #: (4, 4) TCP in frame 6
-    spheres: np.ndarray  #: bounding spheres of fixture (workpiece frame) and obstacles
-    margin: float  #: smallest clearance allowed
-
-
-class KernelOutput(NamedTuple):
-    """What the kernel writes: ``(m,)`` summaries, then the per-point arrays of the
-    configuration kept (``(m, n, ...)``; see `evaluate_batch`)."""
-
-    S_P: np.ndarray  #: Σ S_i over reachable points
-    n_fail: np.ndarray  #: int64 points failing anything
-    n_jump: np.ndarray  #: int64 points whose first failure is a jump
-    n_collide: np.ndarray  #: int64 points whose first failure is a collision
-    excess: np.ndarray  #: summed reach deficit and excess [rad] of the failing points
-    cell_violation: np.ndarray  #: [m]
-    min_theta5: np.ndarray  #: min |theta5| over reachable points [rad]
-    configuration: np.ndarray  #: int64 the configuration kept
-    max_lateral: np.ndarray  #: largest |lateral deviation| over reachable points [m]
-    q: np.ndarray  #: (m, n, 6) joint angles followed along the seam [rad]
-    indices: np.ndarray  #: (m, n, len(INDEX_ROWS)) the rows `INDEX_ROWS`
-    code: np.ndarray  #: (m, n) int8 first failure (`OK`, `UNREACHABLE`, `LIMIT`, `JUMP`, …)
-    #: (m, n) int16 joint (0-based) of a limit or jump; for `COLLISION` the capsule's frame
-    #: plus `collision.TARGET_STRIDE` × its target; else −1
-    joint: np.ndarray
-    amount: np.ndarray  #: (m, n) reach deficit, [rad] past the limit / the jump, clearance [m]
-    deviation: np.ndarray  #: (m, n, N_DEV) the rows `DEV_ROWS` (NaN where unreachable)
-
-
-#: the fields of `KernelOutput` that hold one value per placement
-SUMMARIES = KernelOutput._fields[: KernelOutput._fields.index("q")]
-#: bytes per placement and seam point of the per-point fields of `KernelOutput`
-POINT_BYTES = (6 + len(INDEX_ROWS) + 1 + N_DEV) * 8 + 3
-
-
-def pack(
-    robot, seam, force, cell, configs, max_step: float, torque: float = 0.0, deflect: bool = True
-) -> KernelInput:
-    """The kernel's input for ``robot`` (analytic-IK family), ``seam`` (``poses (n, 4, 4)``,
-    ``fixture`` box or None), the tool-frame ``force`` vector [N], ``cell``, the
-    configurations ``configs`` to try, the joint step limit ``max_step`` [rad], the spindle
-    ``torque`` about the tool axis [N·m] and whether to compute the deflection."""
-    L3 = math.hypot(robot.a[3], robot.d[3])
-    poses = seam.poses
-    rows = np.concatenate([poses[:, :3, :3].reshape(-1, 9).T, poses[:, :3, 3].T], axis=0)
-    has_box = seam.fixture is not None
-    inv_base = np.linalg.inv(robot.base)
-    box = np.array(seam.fixture if has_box else np.zeros((2, 3)), dtype=float)
-    boxes, cyls = obstacle_arrays(cell.obstacles if cell.enabled else ())
-    caps = getattr(robot, "capsules", None)
-    caps = np.zeros((0, 8)) if caps is None else np.array(caps, dtype=float)  # writable copies:
-    return KernelInput(
-        seam=np.ascontiguousarray(rows),
-        d1=float(robot.d[0]),
-        a1=float(robot.a[1]),
-        a2=float(robot.a[2]),
-        d6=float(robot.d[5]),
-        L3=L3,
-        psi=math.atan2(-robot.d[3], robot.a[3]),
-        cos_psi=robot.a[3] / L3,
-        sin_psi=-robot.d[3] / L3,
-        offset=np.array(robot.offset, dtype=float),
-        inv_k=1.0 / np.array(robot.stiffness, dtype=float),
-        q_lo=np.array(robot.qlim[:, 0], dtype=float),
-        q_hi=np.array(robot.qlim[:, 1], dtype=float),
-        tool_R=np.ascontiguousarray(robot.tool[:3, :3], dtype=float),
-        tool_t=np.array(robot.tool[:3, 3], dtype=float),
-        force=np.array(force, dtype=float),
-        configs=np.asarray(configs, dtype=np.int64),
-        max_step=float(max_step),
-        cell_on=bool(cell.enabled),
-        box=box,
-        has_box=has_box,
-        radius=float(cell.keepout_radius),
-        height=float(cell.keepout_height),
-        has_base=not np.array_equal(robot.base, np.eye(4)),
-        base_R=np.ascontiguousarray(inv_base[:3, :3]),
-        base_t=np.ascontiguousarray(inv_base[:3, 3]),
-        torque=float(torque),
-        deflect=bool(deflect),
-        boxes=boxes,
-        cyls=cyls,
-        collide_on=bool(cell.enabled and cell.collision and len(caps)),
-        caps=caps,  # one numba signature, whatever the robot (read-only arrays are another)
-        n_frames=int(caps[:, 0].max()) if len(caps) else 0,
-        origins=np.ascontiguousarray([j.origin for j in robot.joints], dtype=float),
-        base=np.array(robot.base, dtype=float),
-        tool=np.array(robot.tool, dtype=float),
-        spheres=collision.bounding_spheres(box, boxes, cyls),
-        margin=float(cell.collision_margin),
-    )
-
-
-def allocate(m: int, n: int, rows: int) -> KernelOutput:
-    """Outputs for ``m`` placements on ``n`` points, per-point arrays for ``rows`` of them."""
-    return KernelOutput(
-        S_P=np.empty(m),
-        n_fail=np.empty(m, np.int64),
-        n_jump=np.empty(m, np.int64),
-        n_collide=np.empty(m, np.int64),
-        excess=np.empty(m),
-        cell_violation=np.empty(m),
-        min_theta5=np.empty(m),
-        configuration=np.empty(m, np.int64),
-        max_lateral=np.empty(m),
-        q=np.empty((rows, n, 6)),
-        indices=np.empty((rows, n, len(INDEX_ROWS))),
-        code=np.empty((rows, n), np.int8),
-        joint=np.empty((rows, n), np.int16),
-        amount=np.empty((rows, n)),
-        deviation=np.empty((rows, n, N_DEV)),
-    )
-
-
-def chunk(out: KernelOutput, a: int, b: int, rows: slice) -> KernelOutput:
-    """Views of ``out`` for placements ``a:b``: summaries sliced ``a:b``, per-point ``rows``."""
-    n_sum = len(SUMMARIES)
-    return KernelOutput(*(x[a:b] if k < n_sum else x[rows] for k, x in enumerate(out)))
-
+# the per-point codes the kernel writes, as plain ints (compile-time constants)
+OK, UNREACHABLE, LIMIT, JUMP, COLLISION = (
+    int(c)
+    for c in (Failure.OK, Failure.UNREACHABLE, Failure.LIMIT, Failure.JUMP, Failure.COLLISION)
+)
 
 # Cephes atan (S. L. Moshier): rational approximation after range reduction, relative
 # error ~1e-16; written with selects only so that it vectorises (libm's atan2 does not,
@@ -581,6 +423,38 @@ def follow_joints(buf, qlo, qhi, max_step, code, joint, amount, excess):
                 excess[i] += over
 
 
+def follow_path(q: np.ndarray, qlim: np.ndarray, max_step: float) -> FollowedPath:
+    """`follow_joints` on one path of joint angles ``q (n, 6)`` [rad], every point reachable.
+
+    ``qlim (6, 2)`` [rad] are the joint limits, ``max_step`` [rad] the largest step between
+    neighbouring points. Returns the joints unwrapped and shifted by whole turns as the
+    kernel follows them, and per point its first failure (`Failure.LIMIT` or `JUMP`), the
+    joint (0-based, −1 where fine) and the amount [rad], in the kernel's own dtypes.
+    """
+    q = np.asarray(q, dtype=float)
+    n = q.shape[0]
+    buf = np.zeros((N_ROWS, n))  # the deficit row 0: every point reachable
+    buf[ROW_Q : ROW_Q + 6] = q.T
+    qlim = np.asarray(qlim, dtype=float)
+    code = np.full(n, OK, np.int8)
+    joint = np.full(n, -1, np.int16)
+    amount = np.zeros(n)
+    follow_joints(
+        buf, np.ascontiguousarray(qlim[:, 0]), np.ascontiguousarray(qlim[:, 1]),
+        float(max_step), code, joint, amount, np.zeros(n),
+    )  # fmt: skip
+    return FollowedPath(buf[ROW_Q : ROW_Q + 6].T.copy(), code, joint, amount)
+
+
+class FollowedPath(NamedTuple):
+    """What `follow_path` returns."""
+
+    q: np.ndarray  #: (n, 6) joint angles as followed [rad]
+    code: np.ndarray  #: (n,) int8 first failure (`Failure`)
+    joint: np.ndarray  #: (n,) int16 joint (0-based) of that failure, −1 where fine
+    amount: np.ndarray  #: (n,) [rad] past the limit, or the jump
+
+
 @njit(cache=True)
 def collide(buf, Rf, tf, inp, code, joint, amount, excess):
     """Check the capsules at every point that is otherwise fine (`cell.collision`): a
@@ -589,7 +463,9 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
     ``excess`` gains the shortfall [m]. ``Rf``, ``tf`` place the fixture in the base frame."""
     n = buf.shape[1]
     frames = np.zeros((9, 4, 4))  # 0: base, 1-6: links, 7: TCP, 8: scratch
-    frames[0] = inp.base
+    for r in range(4):  # element by element: an array copy compiles numba's shape check
+        for k in range(4):
+            frames[0, r, k] = inp.base[r, k]
     A = frames[8]
     spheres = inp.spheres.copy()
     br = spheres[0, 4:]  # scratch (its row holds 4 + 11 values)

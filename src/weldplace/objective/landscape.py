@@ -11,19 +11,12 @@ import numpy as np
 
 from weldplace.cell.placement import VARIABLES
 from weldplace.errors import InputError
-from weldplace.objective.kernel import COLLISION, JUMP, LIMIT, UNREACHABLE
+from weldplace.objective.codes import PLACEMENT_ORDER, Failure
 from weldplace.objective.problem import Problem
 from weldplace.tolerances import CELL_TOL
 
-#: reasons, in the order they are reported (the first that applies)
-REASONS = (
-    "feasible",
-    "out of reach (IK)",
-    "joint limit",
-    "joint jump",
-    "cell (floor, keep-out, obstacles)",
-    "arm/tool collision",
-)
+#: the label of each `Failure` code, indexed by the code
+REASONS = tuple(code.label for code in Failure)
 
 
 @dataclass
@@ -34,23 +27,25 @@ class Landscape:
     y: np.ndarray  #: (ny,)
     base: np.ndarray  #: (6,) the fixed placement
     S_P: np.ndarray  #: (ny, nx), NaN where infeasible
-    reason: np.ndarray  #: (ny, nx) index into REASONS
+    reason: np.ndarray  #: (ny, nx) `Failure` code (index into `REASONS`)
 
 
 def failure_reasons(ev) -> np.ndarray:
-    """``(m,)`` int8 index into `REASONS` for every placement of an `Evaluation` (with
-    per-point arrays): the first of `REASONS` that applies."""
+    """``(m,)`` int8 `Failure` code for every placement of an `Evaluation` (with per-point
+    arrays): the first of `PLACEMENT_ORDER` that applies, `Failure.OK` where feasible."""
     out = np.zeros(len(ev.feasible), dtype=np.int8)
-    checks = [(ev.reason == code).any(axis=1) for code in (UNREACHABLE, LIMIT, JUMP)]
-    checks += [ev.cell_violation > CELL_TOL, (ev.reason == COLLISION).any(axis=1)]
-    for index in range(len(checks), 0, -1):  # the first that applies wins: write it last
-        out[checks[index - 1]] = index
-    out[ev.feasible] = 0
+    for code in reversed(PLACEMENT_ORDER):  # the first that applies wins: write it last
+        if code == Failure.CELL:
+            applies = ev.cell_violation > CELL_TOL
+        else:
+            applies = (ev.reason == code).any(axis=1)
+        out[applies] = code
+    out[ev.feasible] = Failure.OK
     return out
 
 
 def failure_reason(ev, k: int) -> int:
-    """Index into `REASONS` for placement ``k`` of an `Evaluation`."""
+    """The `Failure` code of placement ``k`` of an `Evaluation`."""
     return int(failure_reasons(ev)[k])
 
 

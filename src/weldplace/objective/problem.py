@@ -10,7 +10,8 @@ import numpy as np
 from weldplace.cell.cell import DEFAULT_CELL, Cell
 from weldplace.cell.placement import PAPER_BOUNDS, Bounds
 from weldplace.errors import InputError
-from weldplace.objective import kernel
+from weldplace.objective import kernel, layout
+from weldplace.objective.codes import Failure
 from weldplace.robot.ik import (
     CONFIGURATIONS,
     DEFAULT_CONFIGURATION,
@@ -27,8 +28,8 @@ AUTO = "auto"
 CELL_WEIGHT = 100.0
 #: Largest joint change between neighbouring seam points before it counts as a jump.
 DEFAULT_MAX_STEP_DEG = 30.0
-#: Bytes of per-point output per placement and seam point (`kernel.KernelOutput`).
-POINT_BYTES = kernel.POINT_BYTES
+#: Bytes of per-point output per placement and seam point (`layout.KernelOutput`).
+POINT_BYTES = layout.POINT_BYTES
 #: One kernel call fills per-point arrays of at most this many bytes; a larger batch
 #: (population × seam points) is evaluated in chunks of placements.
 CHUNK_BYTES = 256 * 2**20
@@ -62,8 +63,8 @@ class Evaluation:
     L_a2: np.ndarray  #: (m, n) [m]
     L_a3: np.ndarray  #: (m, n) [m]
     S: np.ndarray  #: (m, n)
-    reason: np.ndarray  #: (m, n) int8 first failure per point: `kernel.OK`, `UNREACHABLE`, …
-    #: (m, n) the joint (0-based) of a limit or jump (collision: see `kernel.KernelOutput`)
+    reason: np.ndarray  #: (m, n) int8 first failure per point: a `Failure` code
+    #: (m, n) the joint (0-based) of a limit or jump (collision: see `layout.KernelOutput`)
     reason_joint: np.ndarray
     #: (m, n) reach deficit |cos β| − 1, [rad] past the limit / jump, clearance [m]
     reason_amount: np.ndarray
@@ -78,7 +79,7 @@ class Evaluation:
     @property
     def point_ok(self) -> np.ndarray | None:
         """``(m, n)`` bool: reachable, within limits, no jump (None without per-point arrays)."""
-        return None if self.reason is None else self.reason == kernel.OK
+        return None if self.reason is None else self.reason == Failure.OK
 
     @property
     def fitness(self) -> np.ndarray:
@@ -130,7 +131,7 @@ class Problem:
     # harmonic of spindle_rpm at every seam point of a feasible placement.
     min_frequency_margin_pct: float | None = None
     spindle_rpm: float = 2200.0
-    _input: kernel.KernelInput = field(init=False, repr=False)
+    _input: layout.KernelInput = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         check_ik_family(self.robot)
@@ -152,7 +153,7 @@ class Problem:
             from weldplace.robot.dynamics import link_inertials
 
             link_inertials(self.robot)  # the constraint needs every link's inertia
-        inp = kernel.pack(
+        inp = layout.pack(
             self.robot,
             self.seam,
             self.force.tool_vector,
@@ -191,7 +192,7 @@ class Problem:
             raise InputError(f"placements must have shape (m, 6), got {P.shape}")
         if not np.all(np.isfinite(P)):
             raise InputError("placements must be finite numbers")
-        out = kernel.allocate(len(P), self.seam.n, self._rows(len(P), keep_points))
+        out = layout.allocate(len(P), self.seam.n, self._rows(len(P), keep_points))
         freq = (np.zeros(len(P), np.int64), np.zeros(len(P)))
         self._kernel(P, out, keep_points, freq)
         cellv, n_fail = out.cell_violation, out.n_fail
@@ -203,7 +204,7 @@ class Problem:
             n_fail + out.excess + CELL_WEIGHT * np.where(cell_bad, cellv, 0.0) + freq[0] + freq[1],
         )
         if keep_points:
-            ind = {name: out.indices[..., k] for k, name in enumerate(kernel.INDEX_ROWS)}
+            ind = {name: out.indices[..., k] for k, name in enumerate(layout.INDEX_ROWS)}
             points = {"q": out.q, "L_e": ind["L_e"], "L_a2": ind["L_a2"], "L_a3": ind["L_a3"]}
             points |= {"S": ind["S"], "reason": out.code, "reason_joint": out.joint}
             points |= {"reason_amount": out.amount}
@@ -251,7 +252,7 @@ class Problem:
             )
         return m
 
-    def _kernel(self, P, out: kernel.KernelOutput, keep_points: bool, freq) -> None:
+    def _kernel(self, P, out: layout.KernelOutput, keep_points: bool, freq) -> None:
         """The compiled kernel over ``P`` in chunks of placements whose per-point arrays
         stay under `CHUNK_BYTES`; ``out`` holds per-point rows for all, or one chunk reused.
         With a frequency margin, ``freq`` (count, shortfall) gets its violations."""
@@ -260,7 +261,7 @@ class Problem:
         for a in range(0, m, chunk):
             b = min(m, a + chunk)
             rows = slice(a, b) if keep_points else slice(0, b - a)
-            kernel.evaluate_batch(P[a:b], self._input, kernel.chunk(out, a, b, rows))
+            kernel.evaluate_batch(P[a:b], self._input, layout.chunk(out, a, b, rows))
             if self.min_frequency_margin_pct is not None:  # resonance (issue #13)
                 from weldplace.modes.constraint import frequency_violation
 

@@ -16,7 +16,7 @@ import numpy as np
 from weldplace.cell.placement import placement_pose
 from weldplace.geometry import wrap_angle
 from weldplace.objective import collision_reference as cref
-from weldplace.objective.kernel import COLLISION, JUMP, LIMIT, OK, UNREACHABLE
+from weldplace.objective.codes import Failure
 from weldplace.objective.problem import AUTO, CELL_WEIGHT, Problem
 from weldplace.robot.ik import configuration_index, ikine_a, wrist_centre
 from weldplace.stability.deflection import pose_deflection
@@ -39,7 +39,7 @@ class ReferenceResult:
     S: np.ndarray  #: (n,)
     indices: np.ndarray  #: (n, 5) L_e [N/µm], L_a2, L_a3 [m], S, |theta5| [rad] (NaN: unreachable)
     excess: float  #: summed reach deficit and excess [rad] of the failing points
-    reason: np.ndarray  #: (n,) first failure code per point (`kernel.OK`, …)
+    reason: np.ndarray  #: (n,) first failure code per point (a `Failure`)
     reason_joint: np.ndarray  #: (n,) joint index of a limit or jump, else −1
     reason_amount: np.ndarray  #: (n,) reach deficit, [rad] past the limit / jump, clearance [m]
     #: (n, 5) deviation along feed, lateral, plunge, its norm [m], tilt error [rad] (SPEC §9)
@@ -48,7 +48,7 @@ class ReferenceResult:
 
     @property
     def point_ok(self) -> np.ndarray:
-        return self.reason == OK
+        return self.reason == Failure.OK
 
 
 def reference_evaluate(problem: Problem, P: np.ndarray) -> ReferenceResult:
@@ -69,12 +69,14 @@ def reference_evaluate(problem: Problem, P: np.ndarray) -> ReferenceResult:
     cell_bad = cell > CELL_TOL
     feasible = n_fail == 0 and not cell_bad
     violation = 0.0 if feasible else n_fail + excess + (CELL_WEIGHT * cell if cell_bad else 0.0)
+    jumps = int(np.sum(why[0] == Failure.JUMP))
+    collisions = int(np.sum(why[0] == Failure.COLLISION))
     return ReferenceResult(
         S_P=S_P,
         feasible=feasible,
-        ik_violations=n_fail - int(np.sum(why[0] == JUMP)) - int(np.sum(why[0] == COLLISION)),
-        jumps=int(np.sum(why[0] == JUMP)),
-        collisions=int(np.sum(why[0] == COLLISION)),
+        ik_violations=n_fail - jumps - collisions,
+        jumps=jumps,
+        collisions=collisions,
         cell_violation=cell,
         violation=violation,
         configuration=k,
@@ -122,13 +124,13 @@ def _one_configuration(problem: Problem, T: np.ndarray, k: int, P: np.ndarray):
         else:
             excess[i] = _reach_deficit(problem, T[i], shoulder=k // 4)
     why = (
-        np.where(reach, OK, UNREACHABLE).astype(np.int8),
+        np.where(reach, Failure.OK, Failure.UNREACHABLE).astype(np.int8),
         np.full(n, -1, dtype=np.int8),
         excess.copy(),
     )
     _follow(q, reach, robot.qlim, math.radians(problem.max_step_deg), why, excess)
     _collide(problem, P, q, why, excess)
-    fail = why[0] != OK
+    fail = why[0] != Failure.OK
     S_P = float(np.sum(ind[reach, 3]))
     th5 = math.degrees(min(theta5)) if theta5 else math.inf
     return S_P, int(fail.sum()), float(excess[fail].sum()), q, ind, why, th5, dev
@@ -144,12 +146,12 @@ def _collide(problem: Problem, P: np.ndarray, q, why, excess) -> None:
         return
     names = obstacle_names(cell.obstacles)
     Tw = placement_pose(np.asarray(P, dtype=float))
-    for i in np.flatnonzero(why[0] == OK):
+    for i in np.flatnonzero(why[0] == Failure.OK):
         c, (frame, name) = cref.point_clearance_reference(problem, q[i], Tw, cell.collision_margin)
         if c < cell.collision_margin:
             target = {"fixture": 0, "floor": 1}.get(name, None)
             target = 2 + names.index(name) if target is None else target
-            why[0][i], why[1][i], why[2][i] = COLLISION, frame + 8 * target, c
+            why[0][i], why[1][i], why[2][i] = Failure.COLLISION, frame + 8 * target, c
             excess[i] += cell.collision_margin - c
 
 
@@ -171,7 +173,7 @@ def _follow(q, ok, qlim, max_step, why, excess) -> None:
     """
 
     def mark(i, kind, j, value):
-        if why[0][i] == OK or kind < why[0][i]:
+        if why[0][i] == Failure.OK or kind < why[0][i]:
             why[0][i], why[1][i], why[2][i] = kind, j, value
 
     idx = np.flatnonzero(ok)
@@ -185,7 +187,7 @@ def _follow(q, ok, qlim, max_step, why, excess) -> None:
         u = np.concatenate([[raw[0]], raw[0] + np.cumsum(steps)])
         for t, d in enumerate(steps, start=1):
             if abs(d) > max_step:
-                mark(idx[t], JUMP, j, abs(d))
+                mark(idx[t], Failure.JUMP, j, abs(d))
                 excess[idx[t]] += abs(d) - max_step
         lo, hi = qlim[j]
         shifts = [
@@ -202,7 +204,7 @@ def _follow(q, ok, qlim, max_step, why, excess) -> None:
         q[idx, j] = val
         over = np.maximum(lo - val, val - hi)
         for t in np.flatnonzero(over > ANGLE_TOL):
-            mark(idx[t], LIMIT, j, over[t])
+            mark(idx[t], Failure.LIMIT, j, over[t])
             excess[idx[t]] += over[t]
 
 

@@ -8,7 +8,7 @@ import numpy as np
 
 from weldplace.cell.collision import TARGET_STRIDE, frame_name, target_name
 from weldplace.cell.obstacles import obstacle_names
-from weldplace.objective.kernel import COLLISION, JUMP, LIMIT, UNREACHABLE
+from weldplace.objective.codes import Failure
 from weldplace.objective.problem import Evaluation, Problem
 from weldplace.robot.controller import controller_angles, convention
 from weldplace.tolerances import CELL_TOL
@@ -92,10 +92,10 @@ def _placed_points(problem: Problem, P: np.ndarray) -> np.ndarray:
     return problem.seam.points @ Tw[:3, :3].T + Tw[:3, 3]
 
 
-#: failure code → (reason, key of its amount [°], one-line text)
+#: failure code → (key of its amount [°], one-line text)
 _JOINT_REASONS = {
-    LIMIT: ("joint limit", "by_deg", "q{j} past its limit by {deg:.2f}°"),
-    JUMP: ("jump", "step_deg", "q{j} jumps {deg:.1f}° from the previous point"),
+    Failure.LIMIT: ("by_deg", "q{j} past its limit by {deg:.2f}°"),
+    Failure.JUMP: ("step_deg", "q{j} jumps {deg:.1f}° from the previous point"),
 }
 
 
@@ -115,19 +115,21 @@ def point_failures(problem: Problem, P: np.ndarray, ev: Evaluation, k: int = 0) 
     out = []
     for i in range(problem.seam.n):
         code, j = int(ev.reason[k, i]), int(ev.reason_joint[k, i]) + 1
-        if code == UNREACHABLE:
+        if code == Failure.UNREACHABLE:
             mm = 1e3 * _reach_gap(problem, P, i, int(ev.configuration[k]))
-            item = {"reason": "unreachable", "by_mm": mm, "text": f"out of reach by {mm:.1f} mm"}
+            item = {"reason": Failure.UNREACHABLE.key, "by_mm": mm}
+            item["text"] = f"out of reach by {mm:.1f} mm"
         elif code in _JOINT_REASONS:
-            reason, key, text = _JOINT_REASONS[code]
+            key, text = _JOINT_REASONS[code]
             deg = math.degrees(float(ev.reason_amount[k, i]))
-            item = {"reason": reason, "joint": j, key: deg, "text": text.format(j=j, deg=deg)}
-        elif code == COLLISION:
+            item = {"reason": Failure(code).key, "joint": j, key: deg}
+            item["text"] = text.format(j=j, deg=deg)
+        elif code == Failure.COLLISION:
             item = _collision_item(problem, int(ev.reason_joint[k, i]), ev.reason_amount[k, i])
         elif depth[i] > CELL_TOL:
             mm = 1e3 * depth[i]
             item = {
-                "reason": "cell",
+                "reason": Failure.CELL.key,
                 "depth_mm": mm,
                 "text": f"in the floor, keep-out or an obstacle {mm:.1f} mm",
             }
@@ -145,7 +147,13 @@ def _collision_item(problem: Problem, what: int, clearance: float) -> dict:
     other = target_name(target, obstacle_names(problem.cell.obstacles))
     mm = 1e3 * float(clearance)
     text = f"collision: {frame_name(frame)} with {other}, {mm:.1f} mm".replace("-", "−")
-    return {"reason": "collision", "link": link, "with": other, "clearance_mm": mm, "text": text}
+    return {
+        "reason": Failure.COLLISION.key,
+        "link": link,
+        "with": other,
+        "clearance_mm": mm,
+        "text": text,
+    }
 
 
 def _cell_depth(problem: Problem, pts: np.ndarray) -> np.ndarray:

@@ -6,8 +6,8 @@ workpiece origin, normal +z so the tool axis points down, tangent the feed, the 
 tilt, no fixture), evaluated in one batch by the compiled kernel — the trick the
 positioner uses per seam point (`positioner.weld.Linkage.point_problems`). So IK, joint
 limits, configuration, the cell (floor, keep-out, obstacles) and the arm/tool collision
-check of a cell are exactly those of a placement. The reason codes are those of the
-placement landscape (`objective.landscape.failure_reasons`).
+check of a cell are exactly those of a placement. The reason codes are the `Failure`
+codes of the placement landscape (`objective.landscape.failure_reasons`).
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from weldplace import __version__
 from weldplace.cell.obstacles import obstacle_to_dict
 from weldplace.errors import InputError, StudyError
 from weldplace.files import json_safe, load_json
-from weldplace.objective.landscape import REASONS as LANDSCAPE_REASONS
+from weldplace.objective.codes import Failure
 from weldplace.objective.landscape import failure_reasons
 from weldplace.objective.problem import AUTO, Problem
 from weldplace.objective.spec import ProblemSpec
@@ -34,12 +34,11 @@ from weldplace.stability.directions import BENCH_TCP, FEEDS, feed_directions
 from weldplace.stability.indices import WeldForce
 
 PLANES = ("xy", "xz")
-#: reason code → name, shared by map.json, map.csv, the figure and the command; the codes
-#: are those of `objective.landscape.REASONS` (the same order of precedence)
-REASONS = dict(enumerate(("ok", "unreachable", "joint limit", "joint jump", "cell", "collision")))
+#: reason code (`Failure`) → key, shared by map.json, map.csv, the figure and the command
+REASONS = {int(code): code.key for code in Failure}
 #: the longer names, for a legend
-REASON_TEXT = dict(enumerate(LANDSCAPE_REASONS))
-OK_CODE = 0
+REASON_TEXT = {int(code): code.label for code in Failure}
+OK_CODE = int(Failure.OK)
 DEFAULT_GRID = 200
 GRID_RANGE = (2, 1000)
 #: the default xy plane's height and xz plane's y [m]: through the paper's bench
@@ -51,7 +50,8 @@ CHUNK_CELLS = 65_536
 KIND = "workspace_map"
 #: largest |S| a map file may hold: beyond it the file was not written by weldplace
 MAX_S = 1e6
-FORMAT_VERSION = 1
+#: 2: the reason codes are `Failure` (format 1 had 4 for the cell, 5 for a collision)
+FORMAT_VERSION = 2
 _HINT = "rerun weldplace map to write it again"
 
 
@@ -415,6 +415,8 @@ def read_map(path) -> WorkspaceMap:
     _check_bench(path, bench)
     u, v = _axis(path, doc, "u_m"), _axis(path, doc, "v_m")
     S = _grid(path, doc, "S", len(v), len(u), "S")
+    if doc.get("reasons") != {str(k): name for k, name in REASONS.items()}:
+        _fail(path, "its reasons table is not this weldplace's (an older map format)")
     reason = _grid(path, doc, "reason", len(v), len(u), REASONS)
     config = _grid(path, doc, "configuration", len(v), len(u), range(len(CONFIGURATIONS)))
     if np.any(np.isfinite(S) != (reason == OK_CODE)):

@@ -7,7 +7,7 @@ exactly those of a static placement. The search is global over a grid of states
 (`ladder.grid_dp`, the speed limit as a window), then refined coarse-to-fine in a tube
 around the path (`ladder.explicit_dp` on ±2 steps per axis, the step halved each round).
 The chosen path is finally checked whole (`Linkage.check_path`): joints followed along the
-seam by the kernel's own `follow_joints` (one configuration, no step over the limit,
+seam by the kernel's own `follow_path` (one configuration, no step over the limit,
 wrist turns inside their limits) plus the positioner's limits and speeds.
 """
 
@@ -21,7 +21,8 @@ from functools import cached_property
 import numpy as np
 
 from weldplace.errors import InputError, RunError
-from weldplace.objective import kernel
+from weldplace.objective.codes import Failure
+from weldplace.objective.kernel import follow_path
 from weldplace.objective.problem import AUTO, Problem
 from weldplace.positioner import ladder
 from weldplace.positioner.kinematics import base_pose, placement_of, workpiece_poses
@@ -39,15 +40,6 @@ REFINE_TOL_DEG = 0.01
 MAX_GRID_BYTES = 2 * 2**30
 #: Slack on the speed limit [rad]: round-off of grid steps must not reject a legal move.
 SPEED_TOL = 1e-9
-#: code of a point that is reachable but puts the fixture or the point in the cell (apart
-#: from the kernel's codes: a collision is `kernel.COLLISION`)
-CELL_CODE = max(kernel.OK, kernel.UNREACHABLE, kernel.LIMIT, kernel.JUMP, kernel.COLLISION) + 1
-_REASON = {
-    kernel.UNREACHABLE: "out of reach",
-    kernel.LIMIT: "past a joint limit",
-    kernel.JUMP: "joint jump",
-    kernel.COLLISION: "arm or tool collision",
-}
 
 
 @dataclass(frozen=True, eq=False)
@@ -122,7 +114,8 @@ class Linkage:
         same states at every point) with the compiled kernel.
 
         Returns ``S (n, m)`` (−inf where infeasible), ``q (n, m, 6)`` [rad], ``ok (n, m)``,
-        ``code (n, m)`` (kernel failure code, `CELL_CODE` for the cell).
+        ``code (n, m)`` (the kernel's `Failure` code; `Failure.CELL` where the point is fine
+        but the fixture or the point is in the cell).
         """
         qp = np.asarray(qp, dtype=float)
         same = qp.ndim == 2
@@ -145,9 +138,9 @@ class Linkage:
         S[i] = np.where(ev.feasible, ev.S[:, 0], -np.inf)
         q[i] = ev.q[:, 0]
         code[i] = np.where(
-            ev.reason[:, 0] != kernel.OK,
+            ev.reason[:, 0] != Failure.OK,
             ev.reason[:, 0],
-            np.where(ev.feasible, kernel.OK, CELL_CODE),
+            np.where(ev.feasible, Failure.OK, Failure.CELL),
         )
 
     def check_path(self, qp: np.ndarray) -> dict:
@@ -170,25 +163,16 @@ class Linkage:
             )
         ev = self.evaluate_points(qp[:, None, :])
         S, q, code = ev["S"][:, 0], ev["q"][:, 0].copy(), ev["code"][:, 0].copy()
-        for i in np.nonzero(code != kernel.OK)[0]:
-            problems.append(f"point {i + 1}: {_REASON.get(int(code[i]), 'in the cell')}")
+        for i in np.nonzero(code != Failure.OK)[0]:
+            problems.append(f"point {i + 1}: {Failure(int(code[i])).label}")
         if not problems:
             # the kernel's own continuity and limit check, on the path (one configuration)
-            buf = np.zeros((kernel.N_ROWS, self.n))
-            buf[kernel.ROW_Q : kernel.ROW_Q + 6] = q.T
-            qlim = np.ascontiguousarray(self.problem.robot.qlim)
-            codes = np.zeros(self.n, np.int8)
-            joint = np.full(self.n, -1, np.int8)
-            amount = np.zeros(self.n)
-            kernel.follow_joints(
-                buf, qlim[:, 0].copy(), qlim[:, 1].copy(), self.max_step, codes, joint, amount,
-                np.zeros(self.n),
-            )  # fmt: skip
-            q = buf[kernel.ROW_Q : kernel.ROW_Q + 6].T.copy()
-            for i in np.nonzero(codes != kernel.OK)[0]:
+            path = follow_path(q, self.problem.robot.qlim, self.max_step)
+            q = path.q
+            for i in np.nonzero(path.code != Failure.OK)[0]:
                 problems.append(
-                    f"point {i + 1}: joint q{joint[i] + 1} "
-                    f"{_REASON[int(codes[i])]} ({math.degrees(amount[i]):.1f}°)"
+                    f"point {i + 1}: {Failure(int(path.code[i])).label} of q{path.joint[i] + 1} "
+                    f"({math.degrees(path.amount[i]):.1f}°)"
                 )
         return {"S": S, "q": q, "feasible": not problems, "problems": problems}
 
@@ -382,7 +366,7 @@ def _no_path_message(link: Linkage, ev: dict, dead_at: int, n_states: int) -> st
             continue
         codes, counts = np.unique(ev["code"][i], return_counts=True)
         why = ", ".join(
-            f"{_REASON.get(int(c), 'fixture or point in the floor or keep-out')} at {k}"
+            f"{Failure(int(c)).label} at {k}"
             for c, k in sorted(zip(codes, counts, strict=True), key=lambda t: -t[1])
         )
         parts.append(f"point {i + 1}: no state of {n_states} feasible ({why})")
