@@ -2,8 +2,8 @@
 
 One place, so that the plain per-pose reference (`objective.reference`, `robot.ik`) and the
 kernel (`objective.kernel`) can never disagree about what counts as "within a limit". The
-kernel reads these as compile-time constants: after changing one, clear numba's cache
-(``__pycache__/*.nbi``) or touch ``objective/kernel.py``.
+kernel reads these as compile-time constants; an edit here recompiles it on the next run
+(numba's cache is keyed on this file too: `weldplace.jitcache`).
 """
 
 #: Angles [rad]: a joint this far past a limit still counts as within it; MDH twists and

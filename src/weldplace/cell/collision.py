@@ -15,9 +15,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from weldplace.cell.distance import segment_box, segment_cylinder
+from weldplace.jitcache import njit
 from weldplace.robot.capsules import TOOL_FRAME
 
 #: collision targets in the kernel's code: fixture, floor, then obstacles from here on

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from weldplace.jitcache import njit
 
 #: golden-section steps on [0, 1] for the segment–cylinder minimum (0.618^80 ≈ 2e-17)
 GOLDEN_STEPS = 80

@@ -6,7 +6,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from weldplace.jitcache import njit
 
 
 @njit(cache=True, inline="always")
@@ -25,13 +26,13 @@ def _hull_distance(pts, m):
     for i in range(m):  # lower hull
         while h >= 2 and _turn(hull[h - 2], hull[h - 1], P[i]) <= 0.0:
             h -= 1
-        hull[h] = P[i]
+        hull[h, 0], hull[h, 1] = P[i, 0], P[i, 1]  # (an array copy compiles a shape check)
         h += 1
     lower = h + 1
     for i in range(m - 2, -1, -1):  # upper hull
         while h >= lower and _turn(hull[h - 2], hull[h - 1], P[i]) <= 0.0:
             h -= 1
-        hull[h] = P[i]
+        hull[h, 0], hull[h, 1] = P[i, 0], P[i, 1]  # (an array copy compiles a shape check)
         h += 1
     h = max(h - 1, 1)  # last point repeats the first
     if h >= 3:

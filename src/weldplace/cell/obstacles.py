@@ -14,11 +14,11 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from weldplace.cell.distance import point_box
 from weldplace.cell.keepout import box_axis_distance, box_corners
 from weldplace.errors import InputError
+from weldplace.jitcache import njit
 
 #: obstacle sizes beyond this are a unit mistake [m]
 MAX_SIZE_M = 1000.0

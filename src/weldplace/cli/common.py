@@ -6,7 +6,6 @@ import contextlib
 import math
 import os
 import sys
-import threading
 from pathlib import Path
 
 import click
@@ -183,19 +182,22 @@ def check_writable(path: Path | None, option: str, folder: bool) -> None:
         raise click.BadParameter(f"{target} is not writable", param_hint=option)
 
 
+#: what the first run costs, said when it compiles
+COMPILE_NOTE = "first run only, about a minute"
+
+
 @contextlib.contextmanager
-def compile_notice(seconds: float = 2.0):
-    """Tell the user, on stderr, why the first run on a machine pauses (numba compiles the
-    objective once, then loads it from the on-disk cache)."""
-    timer = threading.Timer(
-        seconds,
-        lambda: click.echo(
-            "compiling the objective for this machine (first run only, about 30 s)...", err=True
-        ),
-    )
-    timer.daemon = True
-    timer.start()
-    try:
+def compile_notice():
+    """Tell the user, on stderr, when numba compiles the objective (the first run on a
+    machine, or after an edit of the compiled code) and how long it took; a run that loads
+    it from the on-disk cache says nothing."""
+    from weldplace.jitcache import compile_watch
+
+    def start():
+        click.echo(f"compiling the objective for this machine ({COMPILE_NOTE})...", err=True)
+
+    def end(seconds):
+        click.echo(f"compiled in {seconds:.0f} s (cached for later runs)", err=True)
+
+    with compile_watch(start, end):
         yield
-    finally:
-        timer.cancel()

@@ -21,8 +21,8 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
+from weldplace.jitcache import njit
 from weldplace.objective.kernel import wrap
 
 NEG = -np.inf

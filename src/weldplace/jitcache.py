@@ -1,0 +1,172 @@
+"""numba's on-disk cache for weldplace's compiled code, never stale after an edit.
+
+numba stamps a cached function with the modification time and size of its own file only:
+an edit to a jitted function it calls from another module (``cell.collision`` inside the
+kernel, whose code is compiled into the kernel's), or to a constant it reads
+(`weldplace.tolerances`), leaves the cached machine code stale. Here every cached function
+of weldplace is stamped instead with `source_key`: one hash of the source of every jitted
+module of the package and of every weldplace module they import names from. An edit to any
+of them makes every stamp differ, so numba recompiles on the next run and never loads
+stale code; an edit elsewhere (the CLI, the docs) keeps the cache.
+
+Jitted modules import `njit` from here (``from weldplace.jitcache import njit``), which
+installs the stamping locator before their functions are decorated. Where the files live is
+numba's choice as ever (``__pycache__`` beside the source, the user-wide cache, or
+``NUMBA_CACHE_DIR``).
+"""
+
+from __future__ import annotations
+
+import ast
+import contextlib
+import functools
+import hashlib
+import time
+from pathlib import Path
+
+from numba import njit
+from numba.core import caching
+from numba.core import event as numba_event
+
+__all__ = ["compile_watch", "dependencies", "njit", "source_key"]
+
+#: the package whose jitted code is stamped
+PACKAGE = Path(__file__).resolve().parent
+_MARK = "cache=True"  # a module with a cached jitted function holds this text
+
+
+def _module_file(root: Path, dotted: str) -> Path | None:
+    """The source file of module ``dotted`` (``weldplace.x.y``) under ``root``, if any."""
+    parts = dotted.split(".")[1:]
+    base = root.joinpath(*parts)
+    for cand in (base.with_suffix(".py"), base / "__init__.py"):
+        if cand.is_file():
+            return cand
+    return None
+
+
+def _imports(root: Path, path: Path, text: str) -> set[Path]:
+    """The weldplace modules ``path`` imports (``from weldplace.a import b``: ``a/b.py`` if
+    that is a module, else ``a.py`` or ``a/__init__.py``)."""
+    found = set()
+    for node in ast.walk(ast.parse(text, str(path))):
+        names = []
+        if isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            names = [f"{node.module}.{a.name}" for a in node.names] + [node.module]
+        elif isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        for dotted in names:
+            f = _module_file(root, dotted) if dotted.split(".")[0] == root.name else None
+            if f is not None:
+                found.add(f)
+    return found
+
+
+def dependencies(root: Path = PACKAGE) -> list[Path]:
+    """The files `source_key` hashes: every module of the package ``root`` with a cached
+    jitted function, and every module of the package they import from, sorted."""
+    files = set()
+    for path in root.rglob("*.py"):
+        text = path.read_text(encoding="utf-8")
+        if _MARK in text and "njit" in text:
+            files.add(path)
+            files |= _imports(root, path, text)
+    files.discard(root / "jitcache.py")  # its own text compiles into nothing
+    return sorted(files)
+
+
+def source_key(root: Path = PACKAGE) -> str:
+    """SHA-256 of the relative names and bytes of `dependencies` (hex)."""
+    h = hashlib.sha256()
+    for path in dependencies(root):
+        h.update(path.relative_to(root).as_posix().encode() + b"\0")
+        h.update(path.read_bytes() + b"\0")
+    return h.hexdigest()
+
+
+@functools.cache
+def _key() -> str:
+    return source_key()
+
+
+class _KeyedLocator(caching._CacheLocator):
+    """numba's own locator for a weldplace function, with `source_key` as the source stamp."""
+
+    def __init__(self, inner):
+        self._inner = inner
+
+    def ensure_cache_path(self):
+        self._inner.ensure_cache_path()
+
+    def get_cache_path(self):
+        return self._inner.get_cache_path()
+
+    def get_source_stamp(self):
+        return ("weldplace-source", _key())
+
+    def get_disambiguator(self):
+        return self._inner.get_disambiguator()
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        try:
+            Path(py_file).resolve().relative_to(PACKAGE)
+        except ValueError:
+            return None
+        for other in _impl_class()._locator_classes:
+            if other is not cls:
+                inner = other.from_function(py_func, py_file)
+                if inner is not None:
+                    return cls(inner)
+        return None
+
+
+def _impl_class():
+    return getattr(caching, "CacheImpl", None) or caching._CacheImpl
+
+
+def _install() -> None:
+    classes = _impl_class()._locator_classes
+    if _KeyedLocator not in classes:
+        classes.insert(0, _KeyedLocator)
+
+
+_install()
+
+
+def is_keyed(dispatcher) -> bool:
+    """Whether a cached numba function is stamped with `source_key` (tests)."""
+    return isinstance(dispatcher._cache._impl.locator, _KeyedLocator)
+
+
+class _Listener(numba_event.Listener):
+    """Counts nested compiles; calls back when the outermost one starts and ends."""
+
+    def __init__(self, on_start, on_end):
+        self.on_start_cb, self.on_end_cb = on_start, on_end
+        self.depth = 0
+        self.count = 0
+        self.t0 = 0.0
+
+    def on_start(self, event):
+        self.depth += 1
+        if self.depth == 1:
+            self.t0 = time.perf_counter()
+            self.count += 1
+            if self.count == 1 and self.on_start_cb is not None:
+                self.on_start_cb()
+
+    def on_end(self, event):
+        self.depth -= 1
+        if self.depth == 0 and self.on_end_cb is not None:
+            self.on_end_cb(time.perf_counter() - self.t0)
+
+
+@contextlib.contextmanager
+def compile_watch(on_start=None, on_end=None):
+    """Within the block, call ``on_start()`` when numba first starts compiling (a cache miss:
+    loading from the cache compiles nothing) and ``on_end(seconds)`` each time an outermost
+    compile ends. Yields the number of outermost compiles so far (a callable)."""
+    listener = _Listener(on_start, on_end)
+    with numba_event.install_listener("numba:compile", listener):
+        yield lambda: listener.count

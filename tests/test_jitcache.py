@@ -1,0 +1,144 @@
+"""The numba cache is keyed on all jitted source (`weldplace.jitcache`): never stale."""
+
+import importlib
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from weldplace import jitcache
+
+SRC = Path(jitcache.__file__).resolve().parent
+
+
+@pytest.fixture
+def package(tmp_path):
+    """A copy of the weldplace package to edit (``tmp_path/weldplace``)."""
+    root = tmp_path / "weldplace"
+    shutil.copytree(SRC, root, ignore=shutil.ignore_patterns("__pycache__"))
+    return root
+
+
+def _edit(path: Path, old: str, new: str) -> None:
+    text = path.read_text(encoding="utf-8")
+    assert old in text
+    path.write_text(text.replace(old, new, 1), encoding="utf-8")
+
+
+def test_dependencies_are_the_jitted_modules_and_their_imports():
+    names = {p.relative_to(SRC).as_posix() for p in jitcache.dependencies()}
+    jitted = {"objective/kernel.py", "cell/collision.py", "cell/distance.py", "cell/keepout.py"}
+    imported = {"tolerances.py", "objective/layout.py", "objective/codes.py", "robot/capsules.py"}
+    assert jitted | imported <= names
+    assert "cli/main.py" not in names and "jitcache.py" not in names
+
+
+@pytest.mark.parametrize(
+    ("file", "old", "new", "changes"),
+    [
+        ("tolerances.py", "ANGLE_TOL = 1e-9", "ANGLE_TOL = 2e-9", True),
+        ("cell/distance.py", "min(max(qx, max(qy, qz)), 0.0)", "min(max(qx, qy), 0.0)", True),
+        ("objective/layout.py", '"tilt_error")', '"tilt_error", "x")', True),
+        ("cli/main.py", '"""', '"""Edited. ', False),
+    ],
+)
+def test_the_key_changes_exactly_with_a_dependency(package, file, old, new, changes):
+    before = jitcache.source_key(package)
+    assert before == jitcache.source_key(SRC)
+    _edit(package / file, old, new)
+    assert (jitcache.source_key(package) != before) is changes
+
+
+def test_a_new_jitted_module_brings_its_imports(package):
+    before = set(jitcache.dependencies(package))
+    (package / "probe.py").write_text(
+        "from weldplace.jitcache import njit\nfrom weldplace.seams.seam import Seam\n\n\n"
+        "@njit(cache=True)\ndef f():\n    return 1.0\n"
+    )
+    after = set(jitcache.dependencies(package))
+    assert after - before == {package / "probe.py", package / "seams" / "seam.py"}
+
+
+def test_every_cached_function_of_weldplace_is_keyed():
+    """A jitted module that takes numba's own ``njit`` would cache by its own file only."""
+    seen = 0
+    for path in jitcache.dependencies():
+        text = path.read_text(encoding="utf-8")
+        if "cache=True" not in text or path.name == "jitcache.py":
+            continue
+        assert "from numba import njit" not in text, path
+        name = "weldplace." + path.relative_to(SRC).with_suffix("").as_posix().replace("/", ".")
+        module = importlib.import_module(name)
+        for value in vars(module).values():
+            if getattr(value, "_cache", None) is not None and hasattr(value, "py_func"):
+                if value.py_func.__module__ == name and type(value._cache).__name__ != "NullCache":
+                    assert jitcache.is_keyed(value), f"{name}.{value.py_func.__name__}"
+                    seen += 1
+    assert seen >= 20
+
+
+PROBE = """
+from weldplace.jitcache import njit
+from weldplace.cell.distance import point_box
+
+
+@njit(cache=True)
+def probe():
+    return point_box(2.0, 3.0, 0.5, 1.0, 1.0, 1.0)  # inlined: its code is cached in probe's
+
+
+print(probe())
+"""
+
+
+def _run(root: Path, cache: Path) -> str:
+    env = dict(os.environ, PYTHONPATH=str(root.parent), NUMBA_CACHE_DIR=str(cache))
+    out = subprocess.run(
+        [sys.executable, str(root / "probe.py")], env=env, capture_output=True, text=True
+    )
+    assert out.returncode == 0, out.stderr
+    return out.stdout.split()[0]
+
+
+def test_an_edit_of_an_inlined_dependency_is_not_loaded_stale(package, tmp_path):
+    """numba stamps ``probe`` with probe.py's own mtime; the edit is in distance.py."""
+    (package / "probe.py").write_text(PROBE)
+    cache = tmp_path / "cache"
+    first = _run(package, cache)
+    assert float(first) == pytest.approx(5**0.5)
+    assert list(cache.rglob("*.nbi"))  # it was cached
+    assert _run(package, cache) == first  # and loads
+    _edit(
+        package / "cell" / "distance.py",
+        "return math.sqrt(ox * ox + oy * oy + oz * oz) +",
+        "return 10.0 + math.sqrt(ox * ox + oy * oy + oz * oz) +",
+    )
+    assert float(_run(package, cache)) == pytest.approx(10.0 + 5**0.5)
+
+
+def test_the_compile_notice_speaks_only_when_numba_compiles(capsys):
+    """Issue #28: a warm run slower than 2 s printed "compiling the objective" anyway."""
+    import time
+
+    from numba import njit
+
+    from weldplace.cli.common import compile_notice
+
+    with compile_notice():
+        time.sleep(2.5)  # slow, but nothing compiles
+    assert capsys.readouterr().err == ""
+
+    @njit
+    def twice(x):
+        return 2.0 * x
+
+    with compile_notice():
+        assert twice(1.5) == 3.0  # compiles
+    err = capsys.readouterr().err
+    assert "compiling the objective" in err and "compiled in" in err
+    with compile_notice():
+        assert twice(2.0) == 4.0  # compiled already
+    assert capsys.readouterr().err == ""
