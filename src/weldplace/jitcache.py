@@ -21,6 +21,7 @@ import ast
 import contextlib
 import functools
 import hashlib
+import threading
 import time
 from pathlib import Path
 
@@ -49,7 +50,11 @@ def _imports(root: Path, path: Path, text: str) -> set[Path]:
     """The weldplace modules ``path`` imports (``from weldplace.a import b``: ``a/b.py`` if
     that is a module, else ``a.py`` or ``a/__init__.py``)."""
     found = set()
-    for node in ast.walk(ast.parse(text, str(path))):
+    try:
+        tree = ast.parse(text, str(path))
+    except SyntaxError:  # being edited: it cannot be imported either, its bytes are hashed
+        return found
+    for node in ast.walk(tree):
         names = []
         if isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
             names = [f"{node.module}.{a.name}" for a in node.names] + [node.module]
@@ -67,7 +72,7 @@ def dependencies(root: Path = PACKAGE) -> list[Path]:
     jitted function, and every module of the package they import from, sorted."""
     files = set()
     for path in root.rglob("*.py"):
-        text = path.read_text(encoding="utf-8")
+        text = path.read_bytes().decode("utf-8", errors="replace")
         if _MARK in text and "njit" in text:
             files.add(path)
             files |= _imports(root, path, text)
@@ -140,13 +145,20 @@ def is_keyed(dispatcher) -> bool:
 
 
 class _Listener(numba_event.Listener):
-    """Counts nested compiles; calls back when the outermost one starts and ends."""
+    """Counts nested compiles; calls back when the outermost one starts, every ``every``
+    seconds while it runs, and when it ends."""
 
-    def __init__(self, on_start, on_end):
-        self.on_start_cb, self.on_end_cb = on_start, on_end
+    def __init__(self, on_start, on_end, on_tick, every):
+        self.on_start_cb, self.on_end_cb, self.on_tick_cb = on_start, on_end, on_tick
+        self.every = every
         self.depth = 0
         self.count = 0
         self.t0 = 0.0
+        self.done = threading.Event()
+
+    def _tick(self, done):
+        while not done.wait(self.every):
+            self.on_tick_cb(time.perf_counter() - self.t0)
 
     def on_start(self, event):
         self.depth += 1
@@ -155,18 +167,27 @@ class _Listener(numba_event.Listener):
             self.count += 1
             if self.count == 1 and self.on_start_cb is not None:
                 self.on_start_cb()
+            if self.on_tick_cb is not None:
+                self.done = threading.Event()
+                threading.Thread(target=self._tick, args=(self.done,), daemon=True).start()
 
     def on_end(self, event):
         self.depth -= 1
-        if self.depth == 0 and self.on_end_cb is not None:
-            self.on_end_cb(time.perf_counter() - self.t0)
+        if self.depth == 0:
+            self.done.set()
+            if self.on_end_cb is not None:
+                self.on_end_cb(time.perf_counter() - self.t0)
 
 
 @contextlib.contextmanager
-def compile_watch(on_start=None, on_end=None):
+def compile_watch(on_start=None, on_end=None, on_tick=None, every: float = 15.0):
     """Within the block, call ``on_start()`` when numba first starts compiling (a cache miss:
-    loading from the cache compiles nothing) and ``on_end(seconds)`` each time an outermost
-    compile ends. Yields the number of outermost compiles so far (a callable)."""
-    listener = _Listener(on_start, on_end)
-    with numba_event.install_listener("numba:compile", listener):
-        yield lambda: listener.count
+    loading from the cache compiles nothing), ``on_tick(seconds)`` every ``every`` seconds
+    while a compile runs and ``on_end(seconds)`` each time an outermost compile ends.
+    Yields the number of outermost compiles so far (a callable)."""
+    listener = _Listener(on_start, on_end, on_tick, every)
+    try:
+        with numba_event.install_listener("numba:compile", listener):
+            yield lambda: listener.count
+    finally:
+        listener.done.set()

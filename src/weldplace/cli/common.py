@@ -196,8 +196,11 @@ def compile_notice():
     def start():
         click.echo(f"compiling the objective for this machine ({COMPILE_NOTE})...", err=True)
 
+    def tick(seconds):
+        click.echo(f"  ... still compiling, {seconds:.0f} s", err=True)
+
     def end(seconds):
         click.echo(f"compiled in {seconds:.0f} s (cached for later runs)", err=True)
 
-    with compile_watch(start, end):
+    with compile_watch(start, end, tick):
         yield
