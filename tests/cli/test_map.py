@@ -9,6 +9,7 @@ from click.testing import CliRunner
 
 from tests.helpers import assert_clean_error
 from weldplace.cli.main import cli
+from weldplace.objective.codes import Failure
 from weldplace.objective.workspace import read_map
 from weldplace.stability.directions import BENCH_S
 
@@ -66,7 +67,7 @@ def test_case_file_obstacle_and_tilt(tmp_path):
     cell = m.settings["cell"]
     assert cell["keepout_radius"] == 0.5 and cell["obstacles"][0]["name"] == "column"
     inside = (np.abs(m.u - 1.5) < 0.25)[None, :] & (np.abs(m.v - 1.5) < 0.25)[:, None]
-    assert inside.any() and np.all(m.reason[inside] == 4)  # cell: in the column
+    assert inside.any() and np.all(m.reason[inside] == Failure.CELL)  # in the column
     res = run("--case", str(case), "--tilt", "0", "--grid", "4", "--out", str(tmp_path / "n"))
     assert res.exit_code == 0, res.output
     assert read_map(tmp_path / "n" / "map.json").tilt_deg == 0.0  # the option wins
