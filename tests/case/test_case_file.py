@@ -153,7 +153,7 @@ def test_study_folder_stores_its_case(tmp_path):
 BAD = [
     ("[seam]\nspaceing_mm = 5.0\n", "[seam] spaceing_mm", "did you mean 'spacing_mm'"),
     ("[optimiser]\nseed = 1\n", "[top level] optimiser", "did you mean 'optimizer'"),
-    ('[seam]\nunit = "inch"\n', "[seam] unit", "not a length unit"),
+    ('[seam]\nunit = "inch"\n', "[seam] unit", "not one of mm, m"),
     ('[force]\nF_d = "big"\n', "[force] F_d", "must be a finite number"),
     ("[cell]\nenabled = 1\n", "[cell] enabled", "true or false"),
     ('[robot]\nname = "nope.toml"\n', "[robot] name", "no such robot file"),
@@ -170,7 +170,7 @@ BAD = [
      "[cell.cylinder 1] base", "did you mean 'base_z'"),
     ('[optimizer]\nmethod = "ddpso"\n[optimizer.settings]\nT_s = -3\n',
      "[optimizer.settings]", "T_s"),
-    ("[seam]\nspacing_mm = -5.0\n", "[seam] spacing_mm", "> 0 mm"),
+    ("[seam]\nspacing_mm = -5.0\n", "[seam] spacing_mm", "in [0.01, 10000] mm"),
     ("[cell]\ncollision_margin_mm = -1.0\n", "[cell] collision_margin_mm", "[0, 1000]"),
     ('[objective]\nkind = "fast"\n', "[objective] kind", "not one of"),
     ("[objective]\nspindle_rpm = 0\n", "[objective] spindle_rpm", "> 0 rpm"),

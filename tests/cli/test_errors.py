@@ -140,7 +140,7 @@ CASES = [
         "furlong",
     ),
     # (the memory guard itself: tests/objective/test_memory.py)
-    ("spacing too fine", {}, ["evaluate", *PLACEMENT, "--spacing", "0.0001"], 2, "0.01<=x"),
+    ("spacing too fine", {}, ["evaluate", *PLACEMENT, "--spacing", "0.0001"], 2, "[0.01, 10000]"),
     (
         "placement inf",
         {},

@@ -15,17 +15,26 @@ import tomllib
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
-from weldplace.case.schema import OBSTACLE_FIELDS, SECTION_HELP, SECTIONS
+from weldplace.case.schema import (
+    DEFAULT_METHOD,
+    OBSTACLE_FIELDS,
+    OPTIMIZER_FIELDS,
+    SECTION_HELP,
+    SECTIONS,
+    described,
+)
 from weldplace.cell.obstacles import Box, Cylinder
 from weldplace.cell.placement import PAPER_BOUNDS, VARIABLES, Bounds
 from weldplace.errors import CaseFileError, WeldplaceError
 from weldplace.files import read_text, sha256_file
 from weldplace.io import copy_file_atomic, write_text_atomic
 from weldplace.objective.spec import ProblemSpec
+from weldplace.optimize.settings import coerce
 from weldplace.robot.model import BUILTIN_ROBOTS
 from weldplace.seams.builtin import BUILTIN_SEAMS
+from weldplace.stability.indices import FORCE_RANGE
 
-DEFAULT_METHOD = "multistart"
+_OPT = {f.attr: f.default for f in OPTIMIZER_FIELDS}
 
 
 @dataclass(frozen=True)
@@ -34,8 +43,8 @@ class Case:
 
     problem: ProblemSpec = field(default_factory=ProblemSpec)
     method: str = DEFAULT_METHOD
-    seed: int = 0
-    budget: int | None = None  #: None: the method's own default
+    seed: int = _OPT["seed"]
+    budget: int | None = _OPT["budget"]  #: None: the method's own default
     settings: dict = field(default_factory=dict)  #: the method's settings (as --set)
 
 
@@ -98,14 +107,15 @@ class _Reader:
                 f"[{what}] name",
                 f"no such {what} file {path} (built-in: {', '.join(builtin)})",
             )
-        if sha is not None and sha256_file(path) != sha:
+        if sha is not None and sha256_file(path) != sha.lower():  # certutil prints upper case
             raise self.fail(f"[{what}] sha256", f"{path} has changed since the case was written")
         return str(path)
 
 
 def read_case(path: str | Path) -> Case:
-    """Read and check a case file; unknown keys, wrong types and units, missing files get
-    a `CaseFileError` naming the file, section and key (with the near miss)."""
+    """Read and check a case file; unknown keys, wrong types, values out of range and
+    missing files get a `CaseFileError` naming the file, section and key (with the near
+    miss). Each value passes the check its option's value passes (`Field.problem`)."""
     path = Path(path)
     if not path.is_file():
         raise CaseFileError(f"{path}: no such case file", "weldplace case init FILE writes one")
@@ -123,18 +133,17 @@ def read_case(path: str | Path) -> Case:
         )
         r.unknown(table, [f.key for f in flds] + extra, name)
         for f in flds:
-            if f.key not in table:
+            if f.key not in table or f.kind == "bounds":
                 continue
-            where = f"[{name}] {f.key}"
-            if f.kind == "bounds":
-                continue
-            v = r.value(table[f.key], f.kind, where)
+            v = r.value(table[f.key], f.kind, f.where)
             if f.key == "sha256":
                 sha[name] = v
-            elif name == "optimizer":
-                case_kw[f.attr] = v
-            else:
-                spec_kw[f.attr] = v
+                continue
+            v = f.canonical(v)  # "MM" is "mm"
+            what = f.problem(v)
+            if what is not None:
+                raise r.fail(f.where, what)
+            (case_kw if name == "optimizer" else spec_kw)[f.attr] = v
     spec_kw["lower"], spec_kw["upper"] = _bounds(r, r.section(doc, "bounds"))
     spec_kw["obstacles"] = _obstacles(r, r.section(doc, "cell"))
     settings = r.section(doc, "optimizer").get("settings", {})
@@ -188,7 +197,7 @@ def _obstacles(r: _Reader, cell: dict) -> tuple:
             for f in flds:
                 if f.key not in row:
                     if not f.optional:
-                        raise r.fail(f"[{where}] {f.key}", f"missing ({f.help})")
+                        raise r.fail(f"[{where}] {f.key}", f"missing ({described(f)})")
                     continue
                 kw[f.attr] = r.value(row[f.key], f.kind, f"[{where}] {f.key}")
             try:
@@ -199,52 +208,19 @@ def _obstacles(r: _Reader, cell: dict) -> tuple:
 
 
 def check_case(case: Case, r: _Reader) -> None:
-    """What a CLI option would refuse, refused here with the file and key."""
-    from weldplace.objective.problem import OBJECTIVES
-    from weldplace.optimize import METHODS
-    from weldplace.optimize.settings import coerce
-    from weldplace.robot.ik import CONFIGURATIONS
-    from weldplace.stability.indices import FORCE_RANGE, TORQUE_LIMIT
-
+    """What no single field's range says, refused with the file and key: the force's
+    size, unique obstacle names, the method's settings."""
     s = case.problem
-    checks = [
-        ("[seam] unit", s.seam_unit is None or s.seam_unit.lower() in ("mm", "m"),
-         f'{s.seam_unit!r} is not a length unit: "mm" or "m"'),
-        ("[seam] spacing_mm", s.spacing_mm is None or s.spacing_mm > 0, "must be > 0 mm"),
-        ("[seam] tilt_deg", -45.0 <= s.tilt_deg <= 45.0, "must be in [-45, 45] °"),
-        ("[force]", FORCE_RANGE[0] <= math.hypot(s.F_d, s.F_r, s.F_l) <= FORCE_RANGE[1],
-         f"|F| must lie in [{FORCE_RANGE[0]:g}, {FORCE_RANGE[1]:g}] N"),
-        ("[force] torque_Nm", abs(s.torque_Nm) <= TORQUE_LIMIT,
-         f"must lie in [-{TORQUE_LIMIT:g}, {TORQUE_LIMIT:g}] N·m"),
-        ("[placement] configuration", s.configuration in (*CONFIGURATIONS, "auto"),
-         f"{s.configuration!r} is not one of {', '.join(CONFIGURATIONS)}, auto"),
-        ("[placement] max_step_deg", 0 < s.max_step_deg <= 180, "must be in (0, 180] °"),
-        ("[cell] keepout_radius", 0 <= s.keepout_radius <= 100, "must be in [0, 100] m"),
-        ("[cell] keepout_height", 0 <= s.keepout_height <= 100, "must be in [0, 100] m"),
-        ("[cell] collision_margin_mm", 0 <= s.collision_margin_mm <= 1000,
-         "must be in [0, 1000] mm"),
-        ("[objective] kind", s.objective in OBJECTIVES,
-         f"{s.objective!r} is not one of {', '.join(OBJECTIVES)}"),
-        ("[objective] min_frequency_margin_pct",
-         s.min_frequency_margin_pct is None or 0 < s.min_frequency_margin_pct <= 100,
-         "must be in (0, 100] %"),
-        ("[objective] spindle_rpm", s.spindle_rpm > 0, "must be > 0 rpm"),
-        ("[optimizer] method", case.method in METHODS,
-         f"{case.method!r} is not one of {', '.join(METHODS)}"),
-        ("[optimizer] seed", 0 <= case.seed < 2**32, "must be in [0, 2^32)"),
-        ("[optimizer] budget", case.budget is None or case.budget >= 1, "must be >= 1"),
-    ]  # fmt: skip
-    for where, ok, what in checks:
-        if not ok:
-            raise r.fail(where, what)
+    norm = math.hypot(s.F_d, s.F_r, s.F_l)
+    if not FORCE_RANGE[0] <= norm <= FORCE_RANGE[1]:
+        raise r.fail("[force]", f"|F| must lie in [{FORCE_RANGE[0]:g}, {FORCE_RANGE[1]:g}] N")
     names = [o.name for o in s.obstacles]
     if len(set(names)) != len(names):
         raise r.fail("[cell] obstacles", f"names must be unique, got {names}")
-    if case.method in METHODS:
-        try:
-            coerce(case.method, case.settings, f"{r.path}: [optimizer.settings]")
-        except WeldplaceError as exc:
-            raise CaseFileError(str(exc)) from None
+    try:
+        coerce(case.method, case.settings, f"{r.path}: [optimizer.settings]")
+    except WeldplaceError as exc:
+        raise CaseFileError(str(exc)) from None
 
 
 def _toml(v) -> str:
@@ -282,32 +258,26 @@ def case_text(case: Case = Case(), files: dict | None = None, title: str = "") -
     ]
     values = {f.name: getattr(s, f.name) for f in fields(ProblemSpec)}
     values |= {"method": case.method, "seed": case.seed, "budget": case.budget}
-    examples = {
-        "seam_unit": "mm",
-        "spacing_mm": 5.0,
-        "budget": 750000,
-        "min_frequency_margin_pct": 10.0,
-    }
     for name, flds in SECTIONS.items():
         out.append(f"[{name}]  # {SECTION_HELP[name]}")
         for f in flds:
             if f.kind == "bounds":
                 k = VARIABLES.index(f.key)
                 lo, hi = s.lower[k], s.upper[k]
-                out.append(_line(f.key, lo if lo == hi else [lo, hi], f.help))
+                out.append(_line(f.key, lo if lo == hi else [lo, hi], described(f)))
                 continue
             if f.key == "sha256":
                 name_sha = files.get(name)
                 if name_sha and name_sha[1]:
-                    out.append(_line("sha256", name_sha[1], f.help))
+                    out.append(_line("sha256", name_sha[1], described(f)))
                 continue
             v = values[f.attr]
             if name in files and f.key == "name":
                 v = files[name][0]
             if v is None:
-                out.append(_line(f.key, examples[f.attr], f.help, commented=True))
+                out.append(_line(f.key, f.example, described(f), commented=True))
             else:
-                out.append(_line(f.key, v, f.help))
+                out.append(_line(f.key, v, described(f)))
         if name == "cell":
             out += _obstacle_lines(s.obstacles)
         if name == "optimizer":
@@ -324,7 +294,7 @@ def _obstacle_lines(obstacles) -> list[str]:
         kind = "box" if isinstance(o, Box) else "cylinder"
         out += ["", f"[[cell.{kind}]]"]
         for f in OBSTACLE_FIELDS[kind]:
-            out.append(_line(f.key, getattr(o, f.attr), f.help))
+            out.append(_line(f.key, getattr(o, f.attr), described(f)))
     if not obstacles:
         out += ["", "# Obstacles, for example:"]
         for kind, example in (
@@ -333,7 +303,8 @@ def _obstacle_lines(obstacles) -> list[str]:
         ):
             out.append(f"# [[cell.{kind}]]")
             out += [
-                _line(f.key, getattr(example, f.attr), f.help, True) for f in OBSTACLE_FIELDS[kind]
+                _line(f.key, getattr(example, f.attr), described(f), True)
+                for f in OBSTACLE_FIELDS[kind]
             ]
     return out
 

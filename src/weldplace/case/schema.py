@@ -1,202 +1,94 @@
-"""The case file's fields, section by section: key, the setting it feeds, type, meaning
-and unit. The reader, the writer (`weldplace case init`) and docs read this one table."""
+"""The case file's fields, section by section: the problem's settings (`objective.spec.FIELDS`,
+their one declaration), the checksums of its files, the bounds table, the optimizer's and
+the obstacles'. The reader and writer (`case.file`), the click options (`cli.options`) and
+docs/case.md read this one table."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 from weldplace.cell.placement import UNITS, VARIABLES
+from weldplace.objective.spec import FIELDS, Field
+from weldplace.optimize import METHODS
+
+#: the optimizer a case runs when it names none (as `study.run.DEFAULT_METHOD`: `study`
+#: imports `case`, not the other way round)
+DEFAULT_METHOD = "multistart"
+
+SECTION_ORDER = ("robot", "seam", "force", "placement", "bounds", "cell", "objective", "optimizer")
 
 
-@dataclass(frozen=True)
-class Field:
-    """One ``key`` of a section: ``attr`` names the `ProblemSpec` attribute (or, in the
-    ``optimizer`` section, the `Case` attribute); ``kind`` is ``str``, ``float``, ``int``,
-    ``bool`` or ``bounds`` (a number or ``[lo, hi]``); ``optional`` keys may be absent
-    (None); ``help`` says what it means, with its unit; ``option`` the CLI option that
-    overrides it."""
-
-    key: str
-    attr: str | None
-    kind: str
-    help: str
-    optional: bool = False
-    option: str = ""
+def _sha(section: str) -> Field:
+    return Field(
+        section, "sha256", None, "str", None,
+        f"SHA-256 of the {section} file (hex, any case); checked when given", optional=True,
+    )  # fmt: skip
 
 
-SECTIONS: dict[str, tuple[Field, ...]] = {
-    "robot": (
-        Field(
-            "name",
-            "robot",
-            "str",
-            "built-in robot (fsw-heavy) or a robot TOML file, relative to this file",
-            option="--robot",
-        ),
-        Field("sha256", None, "str", "SHA-256 of the robot file; checked when given", True),
-    ),
-    "seam": (
-        Field(
-            "name",
-            "seam",
-            "str",
-            "built-in seam (curved-panel, straight, saddle) or a seam CSV, relative to this file",
-            option="--seam",
-        ),
-        Field("sha256", None, "str", "SHA-256 of the seam file; checked when given", True),
-        Field(
-            "unit",
-            "seam_unit",
-            "str",
-            'length unit of a seam CSV without a "# unit:" line: "mm" or "m"',
-            True,
-            "--seam-unit",
-        ),
-        Field(
-            "spacing_mm",
-            "spacing_mm",
-            "float",
-            "resample the seam to this point spacing [mm]; absent: the seam's own (5 mm)",
-            True,
-            "--spacing",
-        ),
-        Field(
-            "tilt_deg",
-            "tilt_deg",
-            "float",
-            "tool tilt: the spindle top leans toward the feed [°]",
-            option="--tilt",
-        ),
-    ),
-    "force": (
-        Field("F_d", "F_d", "float", "axial force along the tool axis [N]", option="--fd"),
-        Field("F_r", "F_r", "float", "forward resistance, against the feed [N]", option="--fr"),
-        Field("F_l", "F_l", "float", "lateral force [N]", option="--fl"),
-        Field(
-            "torque_Nm",
-            "torque_Nm",
-            "float",
-            "spindle reaction torque about the tool axis, for the deflection (SPEC §9) [N·m]",
-            option="--torque",
-        ),
-    ),
-    "placement": (
-        Field(
-            "configuration",
-            "configuration",
-            "str",
-            "shoulder/elbow/wrist (front|back, up|down, noflip|flip) or auto: best of 8",
-            option="--config",
-        ),
-        Field(
-            "max_step_deg",
-            "max_step_deg",
-            "float",
-            "largest joint step between neighbouring seam points; more is a jump [°]",
-        ),
-    ),
-    "bounds": tuple(
-        Field(
-            v,
-            None,
-            "bounds",
-            f"[lo, hi] to search, or one number to fix [{u}]",
-            option="--bound/--fix",
-        )
-        for v, u in zip(VARIABLES, UNITS, strict=True)
-    ),
-    "cell": (
-        Field(
-            "enabled",
-            "cell",
-            "bool",
-            "false: the paper's bare problem (no floor, keep-out, obstacles or collisions)",
-            option="--no-cell",
-        ),
-        Field(
-            "keepout_radius",
-            "keepout_radius",
-            "float",
-            "robot base keep-out cylinder around joint 1, radius [m]",
-            option="--keepout-radius",
-        ),
-        Field(
-            "keepout_height",
-            "keepout_height",
-            "float",
-            "its height above the floor [m]",
-            option="--keepout-height",
-        ),
-        Field(
-            "collision",
-            "collision",
-            "bool",
-            "check the robot's arm and tool capsules against fixture, obstacles and floor",
-            option="--no-collision",
-        ),
-        Field(
-            "collision_margin_mm",
-            "collision_margin_mm",
-            "float",
-            "smallest clearance allowed between a capsule and anything it may hit [mm]",
-            option="--collision-margin",
-        ),
-    ),
-    "objective": (
-        Field(
-            "kind",
-            "objective",
-            "str",
-            "stability: maximise S_P (the paper's); deviation: minimise the largest lateral "
-            "deviation along the seam [mm]",
-            option="--objective",
-        ),
-        Field(
-            "min_frequency_margin_pct",
-            "min_frequency_margin_pct",
-            "float",
-            "resonance constraint: every natural frequency at least this far from every "
-            "spindle harmonic k = 1…5, at every point [%]; absent: off",
-            True,
-            "--min-frequency-margin",
-        ),
-        Field(
-            "spindle_rpm",
-            "spindle_rpm",
-            "float",
-            "spindle speed of the resonance constraint [rpm]",
-            option="--rpm",
-        ),
-    ),
-    "optimizer": (
-        Field("method", "method", "str", "multistart, de, ddpso, pso, spso2011, cmaes, random"),
-        Field("seed", "seed", "int", "random seed of the run"),
-        Field(
-            "budget",
-            "budget",
-            "int",
-            "objective evaluations (placements); absent: the method's own",
-            True,
-        ),
-    ),
+#: the optimizer's run (attributes of `case.file.Case`); method settings in
+#: ``[optimizer.settings]``
+OPTIMIZER_FIELDS: tuple[Field, ...] = (
+    Field("optimizer", "method", "method", "str", DEFAULT_METHOD,
+          "optimizer: multistart (the default) reaches within 1 % of the best known S_P in at "
+          "least 95 % of seeds on every built-in seam and a suite of 12 others; pso and ddpso "
+          "are the paper's methods", choices=tuple(METHODS), option="--method"),
+    Field("optimizer", "seed", "seed", "int", 0, "random seed of the run", lo=0, hi=2**32 - 1,
+          option="--seed"),
+    Field("optimizer", "budget", "budget", "int", None,
+          "objective evaluations (placements) of the run (none: the method's own, 750,000 "
+          "for multistart, 25,000 = the paper's 50 × 500 for the others)", lo=1, hi=10**9,
+          optional=True, option="--budget", metavar="EVALS", example=750000),
+)  # fmt: skip
+
+#: the bounds table: one key per placement variable
+BOUND_FIELDS: tuple[Field, ...] = tuple(
+    Field("bounds", v, None, "bounds", None, "[lo, hi] to search, or one number to fix",
+          u, option="--bound/--fix")
+    for v, u in zip(VARIABLES, UNITS, strict=True)
+)  # fmt: skip
+
+
+def _sections() -> dict[str, tuple[Field, ...]]:
+    out: dict[str, list[Field]] = {name: [] for name in SECTION_ORDER}
+    for f in FIELDS:
+        out[f.section].append(f)
+        if f.key == "name":
+            out[f.section].append(_sha(f.section))
+    out["bounds"] = list(BOUND_FIELDS)
+    out["optimizer"] = list(OPTIMIZER_FIELDS)
+    return {k: tuple(v) for k, v in out.items()}
+
+
+SECTIONS: dict[str, tuple[Field, ...]] = _sections()
+
+#: every field that an option sets, by attribute (`cli.options` makes the options)
+OPTION_FIELDS: dict[str, Field] = {
+    f.attr: f for flds in SECTIONS.values() for f in flds if f.option and f.attr
 }
+
+
+def _obstacle(kind: str, key: str, attr: str, type_: str, help: str, unit: str = "",
+              optional: bool = False) -> Field:  # fmt: skip
+    return Field(f"cell.{kind}", key, attr, type_, None, help, unit, optional=optional)
+
 
 #: obstacle tables in ``[cell]``: ``[[cell.box]]`` and ``[[cell.cylinder]]``
 OBSTACLE_FIELDS: dict[str, tuple[Field, ...]] = {
     "box": (
-        Field("name", "name", "str", "unique name, used in the reasons"),
-        Field("size", "size", "vector3", "edge lengths along its x, y, z [m] (all > 0)"),
-        Field("centre", "centre", "vector3", "centre in the robot base frame [m]"),
-        Field("yaw_deg", "yaw", "float", "rotation about the vertical axis [°]", True),
+        _obstacle("box", "name", "name", "str", "unique name, used in the reasons"),
+        _obstacle("box", "size", "size", "vector3", "edge lengths along its x, y, z (all > 0)",
+                  "m"),
+        _obstacle("box", "centre", "centre", "vector3", "centre in the robot base frame", "m"),
+        _obstacle("box", "yaw_deg", "yaw", "float", "rotation about the vertical axis", "°",
+                  True),
     ),
     "cylinder": (
-        Field("name", "name", "str", "unique name, used in the reasons"),
-        Field("radius", "radius", "float", "radius [m] (> 0)"),
-        Field("height", "height", "float", "height [m] (> 0)"),
-        Field("centre", "centre", "vector2", "axis position x, y in the robot base frame [m]"),
-        Field("base_z", "base_z", "float", "height of its bottom [m]", True),
+        _obstacle("cylinder", "name", "name", "str", "unique name, used in the reasons"),
+        _obstacle("cylinder", "radius", "radius", "float", "radius (> 0)", "m"),
+        _obstacle("cylinder", "height", "height", "float", "height (> 0)", "m"),
+        _obstacle("cylinder", "centre", "centre", "vector2",
+                  "axis position x, y in the robot base frame", "m"),
+        _obstacle("cylinder", "base_z", "base_z", "float", "height of its bottom", "m", True),
     ),
-}
+}  # fmt: skip
 #: what the writer puts above each section
 SECTION_HELP = {
     "robot": "the robot",
@@ -206,9 +98,30 @@ SECTION_HELP = {
     "bounds": "placement P_w = [x, y, z, A, B, C]: workpiece origin [m], rotations about "
     "z, y, x [°]",
     "cell": "the cell in the robot base frame; obstacles as [[cell.box]] and [[cell.cylinder]]",
-    "objective": "what the search optimises, and the resonance constraint (SPEC §11)",
+    "objective": "what the search optimises, and the resonance constraint",
     "optimizer": "the search; method settings in [optimizer.settings] (docs/settings.md)",
 }
+
+
+def described(f: Field) -> str:
+    """``f``'s help with its unit and range, as the case file's comment and the docs say
+    it: ``tool tilt: … [°], in [-45, 45] °``."""
+    text = f.help + (f" [{f.unit}]" if f.unit else "")
+    rng = f.range_text(with_unit=False)
+    return f"{text}; {rng}" if rng else text
+
+
+def _kind(f: Field) -> str:
+    kind = f"one of {', '.join(f.choices)}" if f.choices else f.kind
+    return kind + (", optional" if f.optional else "")
+
+
+def _default(f: Field) -> str:
+    if f.default is None or f.kind == "bounds" or f.section.startswith("cell."):
+        return ""
+    if isinstance(f.default, bool):
+        return f"`{str(f.default).lower()}`"
+    return f"`{f.default!r}`" if isinstance(f.default, str) else f"`{f.default:g}`"
 
 
 def markdown() -> str:
@@ -217,17 +130,20 @@ def markdown() -> str:
         "# Case file fields",
         "",
         "`weldplace case init FILE` writes them with these comments; `--case FILE` reads them.",
-        "Generated from `src/weldplace/case/schema.py`",
-        "(`python -m weldplace.case.schema > docs/case.md`); a test keeps it current.",
+        "Options given on the command line override the file; a value from either passes the",
+        "same check (an error names the file and key, or the option).",
+        "Generated from `src/weldplace/objective/spec.py` (`FIELDS`) and",
+        "`src/weldplace/case/schema.py` (`python -m weldplace.case.schema > docs/case.md`);",
+        "a test keeps it current.",
     ]
     tables = [(f"[{n}]", SECTION_HELP[n], f) for n, f in SECTIONS.items()]
     tables += [(f"[[cell.{k}]]", f"a {k} obstacle", f) for k, f in OBSTACLE_FIELDS.items()]
     for title, help, flds in tables:
-        lines += ["", f"## {title}", "", help, "", "| key | type | meaning | option |"]
-        lines.append("|---|---|---|---|")
+        lines += ["", f"## {title}", "", help, "", "| key | type | default | meaning | option |"]
+        lines.append("|---|---|---|---|---|")
         for f in flds:
-            kind = f.kind + (", optional" if f.optional else "")
-            lines.append(f"| `{f.key}` | {kind} | {f.help} | {f.option and f'`{f.option}`'} |")
+            option = f.option and f"`{f.option}`"
+            lines.append(f"| `{f.key}` | {_kind(f)} | {_default(f)} | {described(f)} | {option} |")
     return "\n".join(lines) + "\n"
 
 

@@ -8,13 +8,30 @@ import click
 
 from weldplace.cli.common import check_writable, emit_json, json_option
 
+#: the commands that take ``--case FILE`` (a test checks this list against the commands)
+CASE_COMMANDS = (
+    "evaluate",
+    "optimize",
+    "study",
+    "pareto",
+    "map",
+    "compensate",
+    "positioner",
+    "modes",
+    "landscape",
+    "directions",
+)
 
-@click.group(short_help="Case files: one TOML file for robot, seam, force, cell, optimizer.")
+
+@click.group(
+    short_help="Case files: one TOML file for robot, seam, force, cell, optimizer.",
+    help="A case file holds everything a command's case options say (robot, seam, force, "
+    "configuration, bounds, cell with obstacles and collision, objective, optimizer); pass "
+    f"it as --case FILE to {', '.join(CASE_COMMANDS[:-1])} or {CASE_COMMANDS[-1]}. "
+    "Options given on the command line override the file; docs/case.md lists every field.",
+)
 def case() -> None:
-    """A case file holds everything a command's case options say (robot, seam, force,
-    configuration, bounds, cell with obstacles and collision, optimizer); pass it as
-    --case FILE to evaluate, optimize, study, landscape or directions. Options given on
-    the command line override the file."""
+    pass
 
 
 @case.command(short_help="Write a commented default case file.")

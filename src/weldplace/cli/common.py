@@ -1,4 +1,5 @@
-"""Options and output helpers shared by the commands."""
+"""Option types and output helpers shared by the commands (the case options are made
+from their fields in `cli.options`)."""
 
 from __future__ import annotations
 
@@ -12,18 +13,8 @@ from pathlib import Path
 import click
 
 from weldplace.files import dump_json
-from weldplace.robot.ik import CONFIGURATIONS, DEFAULT_CONFIGURATION
-from weldplace.robot.model import DEFAULT_ROBOT, Robot, load_robot
-from weldplace.stability.indices import FORCE_RANGE, PAPER_FORCE, TORQUE_LIMIT, WeldForce
-
-robot_option = click.option(
-    "--robot",
-    "robot_spec",
-    default=DEFAULT_ROBOT,
-    show_default=True,
-    metavar="NAME|FILE",
-    help="Built-in robot name or a robot TOML file.",
-)
+from weldplace.robot.model import Robot, load_robot
+from weldplace.stability.indices import FORCE_RANGE, WeldForce
 
 
 class Finite(click.FloatRange):
@@ -45,8 +36,6 @@ class Finite(click.FloatRange):
 FINITE = Finite()
 POSITIVE = Finite(min=0.0, min_open=True)
 NON_NEGATIVE = Finite(min=0.0)
-#: seeds numpy accepts: non-negative, 32 bits (SeedSequence entropy)
-SEED = click.IntRange(0, 2**32 - 1)
 
 placement_option = click.option(
     "--placement",
@@ -59,22 +48,6 @@ placement_option = click.option(
 )
 json_option = click.option(
     "--json", "as_json", is_flag=True, help="Print one JSON object on stdout and nothing else."
-)
-tilt_option = click.option(
-    "--tilt",
-    type=Finite(-45.0, 45.0),
-    default=0.0,
-    show_default=True,
-    metavar="DEG",
-    help="Tool tilt: the spindle top leans toward the feed [°].",
-)
-config_option = click.option(
-    "--config",
-    "configuration",
-    type=click.Choice(CONFIGURATIONS),
-    default=DEFAULT_CONFIGURATION,
-    show_default=True,
-    help="Robot configuration: shoulder/elbow/wrist.",
 )
 
 
@@ -90,38 +63,6 @@ def out_option(help: str, default: Path | None = None):
         metavar="DIR",
         help=help,
     )
-
-
-def force_options(f):
-    """--fd, --fr, --fl: the welding force components [N]."""
-    for name, attr, helptext in reversed(
-        [
-            ("--fd", "F_d", "Axial force along the tool axis [N]."),
-            ("--fr", "F_r", "Forward resistance, against the feed [N]."),
-            ("--fl", "F_l", "Lateral force [N]."),
-        ]
-    ):
-        f = click.option(
-            name,
-            attr,
-            type=FINITE,
-            default=getattr(PAPER_FORCE, attr),
-            show_default=True,
-            metavar="N",
-            help=helptext,
-        )(f)
-    return f
-
-
-torque_option = click.option(
-    "--torque",
-    type=Finite(-TORQUE_LIMIT, TORQUE_LIMIT),
-    default=0.0,
-    show_default=True,
-    metavar="N·m",
-    help="Spindle reaction torque about the tool axis (+ about the axis into the "
-    "workpiece) [N·m], for the deflection (SPEC §9).",
-)
 
 
 def make_force(F_d: float, F_r: float, F_l: float) -> WeldForce:

@@ -7,14 +7,8 @@ import numpy as np
 
 from weldplace import __version__
 from weldplace.cell.placement import check_placement
-from weldplace.cli.common import (
-    compile_notice,
-    emit_json,
-    json_option,
-    out_option,
-    placement_option,
-)
-from weldplace.cli.options import problem_options, spec_from_options
+from weldplace.cli.common import compile_notice, emit_json, placement_option
+from weldplace.cli.options import case_command
 from weldplace.files import dump_json
 from weldplace.io import write_csv_atomic, write_text_atomic
 from weldplace.objective.compensate import EXTRA_COLUMNS, CompensatedPath, compensate_placement
@@ -58,10 +52,13 @@ def write_compensation(out_dir, cp: CompensatedPath, spec) -> dict:
     show_default=True,
     help="Most compensation iterations.",
 )
-@problem_options(with_bounds=False)
-@out_option(f"Write {POINTS_FILE} and {RESULT_FILE} here (required).", default=None)
-@json_option
-def compensate(placement, max_iter, out_dir, as_json, **case):
+@case_command(
+    bounds=False,
+    search=False,
+    out=f"Write {POINTS_FILE} and {RESULT_FILE} here (required).",
+    out_required=True,
+)
+def compensate(placement, max_iter, out_dir, as_json, spec, problem):
     """Offline feed-forward compensation of the deflection along the seam (SPEC §9).
 
     Commanded poses T_c such that the deflected robot reaches the nominal seam pose T:
@@ -77,11 +74,7 @@ def compensate(placement, max_iter, out_dir, as_json, **case):
     In compensation.json points_file is the file name (relative to the folder); with
     --json it is the path under --out.
     """
-    if out_dir is None:
-        raise click.BadParameter("is required", param_hint="--out")
     check_placement(placement, "--placement")
-    spec = spec_from_options(case)
-    problem = spec.build()
     with compile_notice():
         cp = compensate_placement(problem, np.array(placement), max_iter)
     doc = write_compensation(out_dir, cp, spec)

@@ -7,20 +7,9 @@ import math
 import click
 import numpy as np
 
-from weldplace.cli.common import (
-    Finite,
-    config_option,
-    emit_json,
-    force_options,
-    get_robot,
-    json_option,
-    make_force,
-    robot_option,
-    tilt_option,
-    torque_option,
-)
-from weldplace.cli.options import case_option
-from weldplace.robot.ik import DEFAULT_CONFIGURATION
+from weldplace.cli.common import Finite, emit_json, get_robot, json_option, make_force
+from weldplace.cli.options import case_option, field_option
+from weldplace.robot.ik import CONFIGURATIONS, DEFAULT_CONFIGURATION
 from weldplace.robot.model import DEFAULT_ROBOT
 from weldplace.stability.deflection import pose_deflection
 from weldplace.stability.directions import (
@@ -44,11 +33,17 @@ from weldplace.stability.indices import PAPER_FORCE
     help="TCP in the robot base frame [m]. The paper's bench as described: 0 -2.1 0.7.",
 )
 @case_option
-@tilt_option
-@robot_option
-@config_option
-@force_options
-@torque_option
+@field_option("tilt_deg")
+@field_option("robot")
+@field_option(
+    "configuration",
+    choices=CONFIGURATIONS,
+    note="auto is not offered here: each feed is one pose in one configuration.",
+)
+@field_option("F_d")
+@field_option("F_r")
+@field_option("F_l")
+@field_option("torque_Nm")
 @json_option
 def directions(tcp, tilt, robot_spec, configuration, F_d, F_r, F_l, torque, as_json):
     """Stability index S for feeds along ±x and ±y at one TCP, tool axis vertical down.

@@ -9,14 +9,8 @@ import click
 import numpy as np
 
 from weldplace.cell.placement import UNITS, VARIABLES, check_placement
-from weldplace.cli.common import (
-    check_writable,
-    compile_notice,
-    emit_json,
-    json_option,
-    placement_option,
-)
-from weldplace.cli.options import problem_options, spec_from_options
+from weldplace.cli.common import check_writable, compile_notice, emit_json, placement_option
+from weldplace.cli.options import case_command
 from weldplace.io import write_csv_atomic
 from weldplace.objective.report import POINT_COLUMNS, point_failures, point_rows
 from weldplace.robot.controller import convention_doc
@@ -25,7 +19,7 @@ from weldplace.robot.ik import CONFIGURATIONS
 
 @click.command(short_help="S_P and feasibility of one placement.")
 @placement_option
-@problem_options(with_bounds=False)
+@case_command(bounds=False, search=False)
 @click.option(
     "--points",
     "points_file",
@@ -36,8 +30,7 @@ from weldplace.robot.ik import CONFIGURATIONS
     help="Write the per-point table (joint angles, L_e, L_a2, L_a3, S, the deviation under "
     "the welding wrench in mm and the tilt error in °) to this CSV.",
 )
-@json_option
-def evaluate(placement, points_file, as_json, **case):
+def evaluate(placement, points_file, as_json, spec, problem):
     """Stability S_P = Σ S_i (Eq. 21) and feasibility of one placement of the seam.
 
     Feasible means: every seam point reachable in the configuration, all joints inside
@@ -48,8 +41,6 @@ def evaluate(placement, points_file, as_json, **case):
     if not all(math.isfinite(v) for v in placement):
         raise click.BadParameter("must be finite numbers", param_hint="--placement")
     check_placement(placement, "--placement")
-    spec = spec_from_options(case)
-    problem = spec.build()
     P = np.array(placement)
     with compile_notice():
         ev = problem.evaluate(P)

@@ -10,8 +10,8 @@ from pathlib import Path
 
 import click
 
-from weldplace.cli.common import FINITE, compile_notice, emit_json, json_option, out_option
-from weldplace.cli.options import problem_options, spec_from_options
+from weldplace.cli.common import FINITE, compile_notice, emit_json
+from weldplace.cli.options import case_command
 from weldplace.io import check_targets, write_bytes_atomic, write_csv_atomic, write_text_atomic
 from weldplace.objective.report import obstacle_shapes
 from weldplace.objective.workspace import (
@@ -85,13 +85,14 @@ def _range(name: str, what: str):
     metavar="N",
     help=f"Grid points per side ({GRID_RANGE[0]} to {GRID_RANGE[1]}).",
 )
-@problem_options(with_bounds=False, with_seam=False)
-@out_option(
-    "Folder for map.json, map.csv, map.png and map.svg (created; files replaced).",
-    default=Path("map"),
+@case_command(
+    bounds=False,
+    seam=False,
+    search=False,
+    out="Folder for map.json, map.csv, map.png and map.svg (created; files replaced).",
+    out_default=Path("map"),
 )
-@json_option
-def map_(feed, plane, z_level, y_level, u_range, v_range, grid, out_dir, as_json, **case):
+def map_(feed, plane, z_level, y_level, u_range, v_range, grid, out_dir, as_json, spec):
     """Workspace stability map: the stability index S at every TCP position of a plane
     grid, for one tool orientation (tool axis vertical down, leaning --tilt toward the
     feed), before any optimisation.
@@ -117,7 +118,6 @@ def map_(feed, plane, z_level, y_level, u_range, v_range, grid, out_dir, as_json
         if rng is not None and not rng[0] < rng[1]:
             raise click.BadParameter(f"needs LO < HI, got {rng[0]:g} {rng[1]:g}", param_hint=name)
     level = z_level if plane == "xy" else y_level
-    spec = spec_from_options(case, with_free=False)
     show = sys.stderr.isatty() and not as_json
     bar = click.progressbar(length=grid, label="map", file=sys.stderr) if show else None
 

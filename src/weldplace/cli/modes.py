@@ -14,32 +14,20 @@ from weldplace.cli.common import (
     Finite,
     compile_notice,
     emit_json,
-    json_option,
-    out_option,
     placement_option,
 )
-from weldplace.cli.options import problem_options, spec_from_options
+from weldplace.cli.options import case_command
 from weldplace.files import dump_json
 from weldplace.io import write_csv_atomic, write_text_atomic
-from weldplace.modes.frequencies import HARMONICS, N_MODES, PAPER_RPM, RPM_RANGE
+from weldplace.modes.frequencies import HARMONICS, N_MODES, RPM_RANGE
 from weldplace.modes.seam import modes_doc, seam_modes
 
 #: default margin between every mode and every spindle harmonic [%]
 DEFAULT_MARGIN_PCT = 10.0
 
-rpm_option = click.option(
-    "--rpm",
-    type=POSITIVE,
-    default=PAPER_RPM,
-    show_default=True,
-    help="Spindle speed [rpm]; it excites rpm/60 Hz and its harmonics k = 1…5.",
-)
-
 
 @click.command(short_help="Natural frequencies along the seam, safe spindle speeds.")
 @placement_option
-@problem_options(with_bounds=False)
-@rpm_option
 @click.option(
     "--margin",
     "margin_pct",
@@ -57,9 +45,13 @@ rpm_option = click.option(
     metavar="LO HI",
     help="Spindle speeds searched for safe bands and drawn in the Campbell chart [rpm].",
 )
-@out_option("Write modes.json, modes.csv and the figures (PNG and SVG) here.")
-@json_option
-def modes(placement, rpm, margin_pct, rpm_range, out_dir, as_json, **case):
+@case_command(
+    bounds=False,
+    search=False,
+    extra=("spindle_rpm",),
+    out="Write modes.json, modes.csv and the figures (PNG and SVG) here.",
+)
+def modes(placement, rpm, margin_pct, rpm_range, out_dir, as_json, spec):
     """Lowest three natural frequencies of the flexible-joint robot at every seam point.
 
     Solves K v = ω² M(θ) v (joint stiffness K, mass matrix M from the robot file's link
@@ -72,7 +64,6 @@ def modes(placement, rpm, margin_pct, rpm_range, out_dir, as_json, **case):
             f"LO {rpm_range[0]:g} must be below HI {rpm_range[1]:g}", param_hint="--rpm-range"
         )
     check_placement(placement, "--placement")
-    spec = spec_from_options(case, with_free=False)
     problem = spec.build()
     with compile_notice():
         sm = seam_modes(problem, np.array(placement))

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import sys
-from dataclasses import replace
 
 import click
 import numpy as np
@@ -11,24 +10,14 @@ import numpy as np
 from weldplace import __version__
 from weldplace.case.file import Case, write_case_folder
 from weldplace.cell.placement import UNITS, VARIABLES, placement_pose
-from weldplace.cli.common import (
-    POSITIVE,
-    SEED,
-    Finite,
-    compile_notice,
-    emit_json,
-    json_option,
-    out_option,
-)
-from weldplace.cli.options import case_from_context, problem_options, spec_from_options
+from weldplace.cli.common import compile_notice, emit_json
+from weldplace.cli.options import ON_REQUEST, case_command, case_from_context, field_option
 from weldplace.files import dump_json
 from weldplace.io import write_csv_atomic, write_text_atomic
-from weldplace.objective.problem import OBJECTIVES, STABILITY
 from weldplace.objective.report import POINT_COLUMNS, point_rows
-from weldplace.optimize import METHODS
 from weldplace.optimize.settings import coerce
 from weldplace.robot.controller import convention_doc
-from weldplace.study.run import DEFAULT_METHOD, PAPER_BUDGET, make_optimizer, optimize_placement
+from weldplace.study.run import make_optimizer, optimize_placement
 
 
 def parse_settings(items: tuple[str, ...]) -> dict[str, str]:
@@ -42,15 +31,6 @@ def parse_settings(items: tuple[str, ...]) -> dict[str, str]:
     return out
 
 
-method_option = click.option(
-    "--method",
-    type=click.Choice(list(METHODS)),
-    default=DEFAULT_METHOD,
-    show_default=True,
-    help="Optimizer. multistart (default) reaches within 1 % of the best known S_P in at "
-    "least 95 % of seeds on every built-in seam and a suite of 12 others; pso and ddpso "
-    "are the paper's methods.",
-)
 set_option = click.option(
     "--set",
     "settings",
@@ -58,36 +38,13 @@ set_option = click.option(
     metavar="KEY=VALUE",
     help="Optimizer setting, e.g. --set T_s=20 for ddpso or --set popsize=20 for de. Repeatable.",
 )
-budget_option = click.option(
-    "--budget",
-    type=click.IntRange(1, 10**9),
-    default=PAPER_BUDGET,
-    show_default=True,
-    metavar="EVALS",
-    help="Objective evaluations (placements) per run; the paper uses 50 × 500.",
-)
 
 
 @click.command(short_help="Best placement of the weldment (default method multistart).")
-@method_option
-@click.option("--seed", type=SEED, default=0, show_default=True, help="Random seed of the run.")
-@click.option(
-    "--budget",
-    type=click.IntRange(min=1),
-    default=None,
-    metavar="EVALS",
-    help="Objective evaluations (placements) of the run. Default: the method's own, "
-    "750,000 for multistart (about 2-4 s), 25,000 (the paper's 50 × 500) for the others.",
-)
+@field_option("method")
+@field_option("seed")
+@field_option("budget", note="Multistart's 750,000 take about 2-4 s.")
 @set_option
-@click.option(
-    "--objective",
-    type=click.Choice(OBJECTIVES),
-    default=STABILITY,
-    show_default=True,
-    help="stability: maximise S_P (the paper's); deviation: minimise the largest lateral "
-    "deviation of the tool from the seam under the welding wrench [mm] (SPEC §9).",
-)
 @click.option(
     "--compensate",
     "with_compensation",
@@ -102,26 +59,9 @@ budget_option = click.option(
     metavar="N",
     help="Most compensation iterations with --compensate (default: weldplace compensate's).",
 )
-@problem_options()
-@click.option(
-    "--min-frequency-margin",
-    "min_frequency_margin",
-    type=Finite(0.0, 100.0, min_open=True),
-    default=None,
-    metavar="PCT",
-    help="Resonance constraint: every one of the lowest three natural frequencies at least "
-    "PCT % away from every harmonic k = 1…5 of --rpm, at every seam point (needs link "
-    "inertias in the robot file; fsw-heavy's are estimates).",
+@case_command(
+    extra=ON_REQUEST, out="Write result.json (placement, settings, seed, version) and points.csv."
 )
-@click.option(
-    "--rpm",
-    type=POSITIVE,
-    default=2200.0,
-    show_default=True,
-    help="Spindle speed [rpm] for --min-frequency-margin.",
-)
-@out_option("Write result.json (placement, settings, seed, version) and points.csv.")
-@json_option
 def optimize(
     method,
     seed,
@@ -134,7 +74,8 @@ def optimize(
     rpm,
     out_dir,
     as_json,
-    **case,
+    spec,
+    problem,
 ):
     """Search the placement P_w = [x, y, z, A, B, C] that maximises S_P (Eq. 21).
 
@@ -150,10 +91,6 @@ def optimize(
         )
     if compensate_max_iter is not None and not with_compensation:
         raise click.BadParameter("applies to --compensate only", param_hint="--max-iter")
-    spec = replace(spec_from_options(case), objective=objective)
-    if min_frequency_margin is not None:  # resonance constraint (issue #13)
-        spec = replace(spec, min_frequency_margin_pct=min_frequency_margin, spindle_rpm=rpm)
-    problem = spec.build()
     show = sys.stderr.isatty() and not as_json
     with compile_notice():
         problem.evaluate(problem.bounds.lo)

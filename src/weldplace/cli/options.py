@@ -1,91 +1,110 @@
-"""The options that describe a placement case, shared by evaluate, optimize and study.
+"""The options of a placement case, made from the one table of fields (`case.schema`).
+
+`field_option` makes the click option of one field (type, range, unit, default and help
+from its `Field`); `case_command` gives a command every case option, ``--case``,
+``--json`` and ``--out``, and hands it the checked `ProblemSpec` (and the built `Problem`).
 
 ``--case FILE`` (black's pattern): the case file's values become the defaults of these
-options, so options given on the command line override the file; what has no option
-(obstacles, the joint-step rule) and the file's bounds, fixes and method settings (which
-the command line's ``--bound``, ``--fix`` and ``--set`` amend) travel in ``ctx.meta``.
+options, so options given on the command line override the file; what a command has no
+option for (obstacles, the joint-step rule, the objective outside ``optimize``) comes from
+the file as it is, and the file's bounds are amended by ``--bound`` and ``--fix``.
 """
 
 from __future__ import annotations
 
-import math
+import functools
+import inspect
+from dataclasses import replace
 from pathlib import Path
 
 import click
 import numpy as np
+from click.core import ParameterSource
 
-from weldplace.cell.cell import Cell
-from weldplace.cell.placement import PAPER_BOUNDS, VARIABLES, Bounds
-from weldplace.cli.common import (
-    FINITE,
-    Finite,
-    force_options,
-    make_force,
-    robot_option,
-    tilt_option,
-    torque_option,
-)
-from weldplace.objective.problem import AUTO
-from weldplace.objective.spec import ProblemSpec
-from weldplace.robot.ik import CONFIGURATIONS, DEFAULT_CONFIGURATION
-from weldplace.seams.builtin import DEFAULT_SEAM
-
-#: seam point spacings [mm]: below 0.01 mm a unit mistake (and millions of points)
-SPACING = Finite(0.01, 1e4)
-#: keep-out cylinder sizes [m]: beyond 100 m a unit mistake (and the intrusion overflows)
-KEEPOUT = Finite(0.0, 100.0)
+from weldplace.case.schema import OPTION_FIELDS, described
+from weldplace.cell.placement import VARIABLES, Bounds
+from weldplace.cli.common import FINITE, json_option, make_force, out_option
+from weldplace.errors import CaseFileError
+from weldplace.objective.spec import Field, ProblemSpec
 
 #: where `case_option` leaves the case file it read
 CASE_META = "weldplace.case"
+CASE_PATH_META = "weldplace.case.path"
+#: the seam file's fields (left out of a command that places its own point, like ``map``)
+SEAM_FILE = ("seam", "seam_unit", "spacing_mm")
+#: fields whose option only a command that asks for it has (the case file's value holds
+#: elsewhere): what the search optimises and the resonance constraint
+ON_REQUEST = ("objective", "min_frequency_margin_pct", "spindle_rpm")
+_SAME = object()
 
-_CASE_KEYS = (
-    "robot_spec",
-    "seam_spec",
-    "spacing",
-    "seam_unit",
-    "tilt",
-    "F_d",
-    "F_r",
-    "F_l",
-    "configuration",
-    "no_cell",
-    "keepout_radius",
-    "keepout_height",
-    "no_collision",
-    "collision_margin",
-    "fix",
-    "bound",
-    "torque",
-)
+
+class FieldType(click.ParamType):
+    """Converts an option's text to its field's kind and checks it with `Field.problem`,
+    the check a case-file value passes. A value from the case file (click's default map)
+    that this command narrows away is blamed on the file and key, not on the option."""
+
+    def __init__(self, field: Field, choices: tuple[str, ...] | None = None):
+        self.field = field
+        self.choices = choices or field.choices
+        self.name = "choice" if self.choices else field.kind
+
+    def get_metavar(self, param, ctx=None) -> str | None:
+        return f"[{'|'.join(self.choices)}]" if self.choices else None
+
+    def convert(self, value, param, ctx):
+        f = self.field
+        if value is None:
+            return value
+        if f.kind in ("float", "int") and not isinstance(value, int | float):
+            try:
+                value = float(value) if f.kind == "float" else int(value)
+            except (TypeError, ValueError):
+                self.fail(f"{value!r} is not a valid {f.kind}", param, ctx)
+        value = f.canonical(value)
+        what = f.problem(value)
+        if what is None and self.choices is not f.choices and value not in self.choices:
+            what = f"{value!r} is not one of {', '.join(self.choices)} (for this command)"
+        if what is None:
+            return value
+        path = None if ctx is None else ctx.meta.get(CASE_PATH_META)
+        if path is not None and ctx.get_parameter_source(param.name) is ParameterSource.DEFAULT_MAP:
+            raise CaseFileError(f"{path}: {f.where}: {what}")
+        self.fail(what, param, ctx)
+
+
+def _help(f: Field, note: str) -> str:
+    text = described(f)
+    return text[0].upper() + text[1:] + "." + (f" {note}" if note else "")
+
+
+def field_option(attr: str, *, default=_SAME, note: str = "", choices=None):
+    """The click option of the field ``attr`` (`case.schema.OPTION_FIELDS`), declared by
+    its `Field`. A command may give another ``default`` or narrow the ``choices``; it says
+    why in ``note`` (appended to the help)."""
+    f = OPTION_FIELDS[attr]
+    if f.kind == "bool":
+        return click.option(f.option, f.param_name, is_flag=True, help=_help(f, note))
+    default = f.default if default is _SAME else default
+    return click.option(
+        f.option,
+        f.param_name,
+        type=FieldType(f, choices),
+        default=default,
+        show_default=default is not None,
+        metavar=f.metavar or None,
+        help=_help(f, note),
+    )
 
 
 def _case_defaults(case) -> dict:
     """Click parameter name → value from a case file (`case.file.Case`)."""
-    s = case.problem
-    out = {
-        "robot_spec": s.robot,
-        "seam_spec": s.seam,
-        "spacing": s.spacing_mm,
-        "seam_unit": s.seam_unit,
-        "tilt": s.tilt_deg,
-        "F_d": s.F_d,
-        "F_r": s.F_r,
-        "F_l": s.F_l,
-        "configuration": s.configuration,
-        "no_cell": not s.cell,
-        "keepout_radius": s.keepout_radius,
-        "keepout_height": s.keepout_height,
-        "no_collision": not s.collision,
-        "collision_margin": s.collision_margin_mm,
-        "torque": s.torque_Nm,
-        "objective": s.objective,
-        "min_frequency_margin": s.min_frequency_margin_pct,
-        "rpm": s.spindle_rpm,
-        "method": case.method,
-        "seed": case.seed,
-        "budget": case.budget,
-    }
-    return {k: v for k, v in out.items() if v is not None}
+    out = {}
+    for attr, f in OPTION_FIELDS.items():
+        owner = case if f.section == "optimizer" else case.problem
+        value = getattr(owner, attr)
+        if value is not None:
+            out[f.param_name] = (not value) if f.negated else value
+    return out
 
 
 def _read_case_option(ctx: click.Context, _param, value):
@@ -97,7 +116,7 @@ def _read_case_option(ctx: click.Context, _param, value):
     names = {p.name for p in ctx.command.params}
     defaults = {k: v for k, v in _case_defaults(case).items() if k in names}
     ctx.default_map = {**(ctx.default_map or {}), **defaults}
-    ctx.meta[CASE_META] = case
+    ctx.meta[CASE_META], ctx.meta[CASE_PATH_META] = case, value
     return value
 
 
@@ -119,150 +138,113 @@ def case_from_context():
     return None if ctx is None else ctx.meta.get(CASE_META)
 
 
-def problem_options(with_bounds: bool = True, with_seam: bool = True):
-    """Decorator adding the case options; `spec_from_options` turns them into a ProblemSpec.
-    Without ``with_seam`` (a command that places its own point, like ``map``) the seam
-    options are left out and the spec keeps the default seam."""
+bound_option = click.option(
+    "--bound",
+    "bound",
+    type=(click.Choice(VARIABLES), FINITE, FINITE),
+    multiple=True,
+    metavar="VAR LO HI",
+    help="Search VAR in [LO, HI] (m or °). Repeatable.",
+)
+fix_option = click.option(
+    "--fix",
+    "fix",
+    type=(click.Choice(VARIABLES), FINITE),
+    multiple=True,
+    metavar="VAR VALUE",
+    help="Hold VAR (x y z A B C) at VALUE (m or °). Repeatable. The paper fixes y = 0.",
+)
+
+
+def _fields(seam: bool, extra: tuple[str, ...]) -> list[Field]:
+    """The problem fields whose options a case command has, in table order."""
+    return [
+        f
+        for a, f in OPTION_FIELDS.items()
+        if f.section != "optimizer"
+        and (seam or a not in SEAM_FILE)
+        and (a not in ON_REQUEST or a in extra)
+    ]
+
+
+def case_command(
+    *,
+    bounds: bool = True,
+    seam: bool = True,
+    search: bool = True,
+    extra: tuple[str, ...] = (),
+    out: str | None = None,
+    out_default: Path | None = None,
+    out_required: bool = False,
+):
+    """Decorator of a case command: the options of every problem field (`_fields`; the
+    ``extra`` ones of `ON_REQUEST` too), ``--bound``/``--fix`` (``bounds``), ``--case``,
+    ``--out DIR`` (when ``out`` gives its help) and ``--json``.
+
+    The command receives ``spec`` (the checked `ProblemSpec`: the case file's, amended by
+    the options) in place of the options, ``problem`` (``spec.build()``) when it has that
+    parameter, and an option's own value when it has a parameter of that name. With
+    ``search`` at least one placement variable must be left free; ``out_required`` refuses
+    a missing ``--out`` before any work.
+    """
+    flds = _fields(seam, extra)
 
     def deco(f):
-        if with_bounds:
-            f = click.option(
-                "--bound",
-                "bound",
-                type=(click.Choice(VARIABLES), FINITE, FINITE),
-                multiple=True,
-                metavar="VAR LO HI",
-                help="Search VAR in [LO, HI] (m or °). Repeatable.",
-            )(f)
-            f = click.option(
-                "--fix",
-                "fix",
-                type=(click.Choice(VARIABLES), FINITE),
-                multiple=True,
-                metavar="VAR VALUE",
-                help="Hold VAR (x y z A B C) at VALUE (m or °). Repeatable. The paper fixes y = 0.",
-            )(f)
-        f = click.option(
-            "--keepout-height",
-            type=KEEPOUT,
-            default=Cell.keepout_height,
-            show_default=True,
-            metavar="M",
-            help="Height of the robot base keep-out cylinder above the floor [m].",
-        )(f)
-        f = click.option(
-            "--keepout-radius",
-            type=KEEPOUT,
-            default=Cell.keepout_radius,
-            show_default=True,
-            metavar="M",
-            help="Radius of the robot base keep-out cylinder [m].",
-        )(f)
-        f = click.option(
-            "--collision-margin",
-            type=Finite(0.0, 1000.0),
-            default=10.0,
-            show_default=True,
-            metavar="MM",
-            help="Smallest clearance allowed between the arm or tool and the fixture, "
-            "obstacles or floor [mm].",
-        )(f)
-        f = click.option(
-            "--no-collision",
-            is_flag=True,
-            help="Drop the arm and tool collision check (floor, keep-out, obstacles stay).",
-        )(f)
-        f = click.option(
-            "--no-cell",
-            is_flag=True,
-            help="Drop every cell check: floor, keep-out, obstacles and arm/tool collision "
-            "(the paper's bare problem).",
-        )(f)
-        f = click.option(
-            "--config",
-            "configuration",
-            type=click.Choice([*CONFIGURATIONS, AUTO]),
-            default=DEFAULT_CONFIGURATION,
-            show_default=True,
-            help="Robot configuration shoulder/elbow/wrist, or 'auto': the best feasible of 8.",
-        )(f)
-        f = torque_option(force_options(f))
-        f = tilt_option(f)
-        if not with_seam:
-            return case_option(robot_option(f))
-        f = click.option(
-            "--seam-unit",
-            type=click.Choice(["mm", "m"], case_sensitive=False),
-            default=None,
-            help="Length unit of a seam CSV that does not declare '# unit:'.",
-        )(f)
-        f = click.option(
-            "--spacing",
-            type=SPACING,
-            default=None,
-            metavar="MM",
-            help="Resample the seam to this point spacing [mm] (built-in seams: 5 mm).",
-        )(f)
-        f = click.option(
-            "--seam",
-            "seam_spec",
-            default=DEFAULT_SEAM,
-            show_default=True,
-            metavar="NAME|FILE",
-            help="Built-in seam (curved-panel, straight, saddle) or a seam CSV file.",
-        )(f)
-        return case_option(robot_option(f))
+        wants = inspect.signature(f).parameters
+
+        @functools.wraps(f)
+        def command(*args, **kw):
+            if out_required and kw.get("out_dir") is None:
+                raise click.BadParameter("is required", param_hint="--out")
+            values = {fl.attr: kw.pop(fl.param_name) for fl in flds}
+            for fl in flds:
+                if fl.param_name in wants:
+                    kw[fl.param_name] = values[fl.attr]
+            spec = spec_from_values(
+                values, kw.pop("bound", ()), kw.pop("fix", ()), search, case_from_context()
+            )
+            if "spec" in wants:
+                kw["spec"] = spec
+            if "problem" in wants:
+                kw["problem"] = spec.build()
+            return f(*args, **kw)
+
+        opts = [json_option]
+        if out is not None:
+            opts.append(out_option(out, out_default))
+        if bounds:
+            opts += [bound_option, fix_option]
+        opts += [field_option(fl.attr) for fl in reversed(flds)]
+        opts.append(case_option)
+        for o in opts:
+            command = o(command)
+        return command
 
     return deco
 
 
-def spec_from_options(opts: dict, with_free: bool = True) -> ProblemSpec:
-    """Pop the case options from a command's keyword arguments and check them; with
-    ``with_free``, at least one placement variable must be left to search."""
-    o = {k: opts.pop(k) for k in _CASE_KEYS if k in opts}
-    o.setdefault("seam_spec", DEFAULT_SEAM)  # commands without seam options
-    o.setdefault("spacing", None)
-    o.setdefault("seam_unit", None)
-    if o["spacing"] is not None and not (math.isfinite(o["spacing"]) and o["spacing"] > 0):
-        raise click.BadParameter(f"must be > 0 mm, got {o['spacing']}", param_hint="--spacing")
-    if not math.isfinite(o["tilt"]):
-        raise click.BadParameter("must be finite", param_hint="--tilt")
-    force = make_force(o["F_d"], o["F_r"], o["F_l"])
-    Cell(True, o["keepout_radius"], o["keepout_height"])  # validates
-    case = case_from_context()
-    bounds = PAPER_BOUNDS if case is None else Bounds(case.problem.lower, case.problem.upper)
-    extra = {}
-    if case is not None:
-        keep = ("obstacles", "max_step_deg", "objective", "min_frequency_margin_pct", "spindle_rpm")
-        extra = {k: getattr(case.problem, k) for k in keep}  # commands with an option replace them
-    for var, lo, hi in o.get("bound", ()):
+def spec_from_values(values: dict, bound=(), fix=(), search=True, case=None) -> ProblemSpec:
+    """The `ProblemSpec` of ``case`` (a `case.file.Case`; None: the default case) with the
+    option ``values`` (attribute → value, flags as given: ``cell`` holds ``--no-cell``)
+    and the ``--bound``/``--fix`` amendments, checked where one field's range cannot say
+    it (the force, the bounds, a free variable when ``search``)."""
+    base = ProblemSpec() if case is None else case.problem
+    changes = {}
+    for attr, value in values.items():
+        changes[attr] = (not value) if OPTION_FIELDS[attr].negated else value
+    spec = replace(base, **changes)
+    if {"F_d", "F_r", "F_l"} & set(values):
+        make_force(spec.F_d, spec.F_r, spec.F_l)
+    bounds = Bounds(spec.lower, spec.upper)
+    for var, lo, hi in bound:
         bounds = bounds.with_range(var, lo, hi)
-    for var, value in o.get("fix", ()):
+    for var, value in fix:
         bounds = bounds.with_fixed(var, value)
     Bounds(bounds.lower, bounds.upper)  # validates
-    if with_free and bool(np.all(bounds.fixed)):
+    if search and bool(np.all(bounds.fixed)):
         raise click.BadParameter(
             "every placement variable is fixed: nothing to search "
             "(use weldplace evaluate --placement for one placement)",
-            param_hint="--fix",
+            param_hint="--fix" if fix or case is None else "--fix/[bounds] of the case file",
         )
-    return ProblemSpec(
-        robot=o["robot_spec"],
-        seam=o["seam_spec"],
-        spacing_mm=o["spacing"],
-        seam_unit=o["seam_unit"],
-        tilt_deg=o["tilt"],
-        F_d=force.F_d,
-        F_r=force.F_r,
-        F_l=force.F_l,
-        cell=not o["no_cell"],
-        keepout_radius=o["keepout_radius"],
-        keepout_height=o["keepout_height"],
-        configuration=o["configuration"],
-        lower=bounds.lower,
-        upper=bounds.upper,
-        torque_Nm=o["torque"],
-        collision=not o["no_collision"],
-        collision_margin_mm=o["collision_margin"],
-        **extra,
-    ).absolute()
+    return replace(spec, lower=bounds.lower, upper=bounds.upper).absolute()

@@ -9,8 +9,8 @@ import click
 import numpy as np
 
 from weldplace import __version__
-from weldplace.cli.common import SEED, compile_notice, emit_json, json_option, out_option
-from weldplace.cli.options import problem_options, spec_from_options
+from weldplace.cli.common import compile_notice, emit_json
+from weldplace.cli.options import case_command, field_option
 from weldplace.files import dump_json
 from weldplace.io import write_csv_atomic, write_text_atomic
 from weldplace.study.pareto import (
@@ -34,7 +34,7 @@ def _entry(P, S_P, dev) -> dict:
 
 
 @click.command(short_help="Front of S_P against the largest lateral deviation (NSGA-II).")
-@click.option("--seed", type=SEED, default=0, show_default=True, help="Random seed.")
+@field_option("seed", note="Of NSGA-II, the random placements and the extremes' searches.")
 @click.option(
     "--pop",
     "pop_size",
@@ -63,10 +63,11 @@ def _entry(P, S_P, dev) -> dict:
     show_default=True,
     help="Also optimise each objective alone (multistart) and add both optima.",
 )
-@problem_options()
-@out_option(f"Write {RESULT_FILE}, {FRONT_FILE} and pareto.png/svg here (required).")
-@json_option
-def pareto(seed, pop_size, generations, samples, extremes, out_dir, as_json, **case):
+@case_command(
+    out=f"Write {RESULT_FILE}, {FRONT_FILE} and pareto.png/svg here (required).",
+    out_required=True,
+)
+def pareto(seed, pop_size, generations, samples, extremes, out_dir, as_json, spec):
     """Placements that trade the paper's S_P against the largest lateral deviation of the
     tool from the seam [mm] (SPEC §9): the non-dominated front (pymoo NSGA-II, the
     population evaluated in one batched call per generation), and Spearman's rank
@@ -74,9 +75,6 @@ def pareto(seed, pop_size, generations, samples, extremes, out_dir, as_json, **c
     placements that also deviate least? (A negative coefficient: higher S_P, smaller
     deviation.)
     """
-    if out_dir is None:
-        raise click.BadParameter("is required", param_hint="--out")
-    spec = spec_from_options(case)
     problem = spec.build()
     t0 = time.perf_counter()
     with compile_notice():

@@ -11,16 +11,8 @@ import click
 import numpy as np
 
 from weldplace import __version__
-from weldplace.cli.common import (
-    FINITE,
-    SEED,
-    Finite,
-    compile_notice,
-    emit_json,
-    json_option,
-    out_option,
-)
-from weldplace.cli.options import problem_options, spec_from_options
+from weldplace.cli.common import FINITE, Finite, compile_notice, emit_json
+from weldplace.cli.options import case_command, field_option
 from weldplace.objective.problem import AUTO
 from weldplace.positioner.model import DEFAULT_POSITIONER
 from weldplace.robot.controller import convention_doc
@@ -100,19 +92,12 @@ def _gain(new, old) -> float | None:
     metavar="DEG",
     help="Step of the positioner-state grid of the global search, every axis [°].",
 )
-@click.option("--seed", type=SEED, default=0, show_default=True, help="Seed of the static search.")
-@click.option(
-    "--budget",
-    type=click.IntRange(min=1),
-    default=None,
-    metavar="EVALS",
-    help="Evaluations of the static search (multistart). Default: its own, 750,000.",
+@field_option("seed", note="Here: of the static search.")
+@field_option("budget", note="Here: of the static search (multistart).")
+@case_command(
+    search=False,
+    out="Write points.csv, positioner.json (base, mount, settings, seed, version) and figures/.",
 )
-@problem_options()
-@out_option(
-    "Write points.csv, positioner.json (base, mount, settings, seed, version) and figures/."
-)
-@json_option
 def positioner(
     positioner_spec,
     base,
@@ -123,7 +108,7 @@ def positioner(
     budget,
     out_dir,
     as_json,
-    **case,
+    spec,
 ):
     """Positioner axes at every seam point maximising S_P = Σ S_i (coordinated weld),
     against the best static placement with the axes held still.
@@ -140,7 +125,6 @@ def positioner(
     from weldplace.positioner.weld import Linkage, check_grid_size, coordinated_weld, make_grid
 
     t0 = time.perf_counter()
-    spec = spec_from_options(case, with_free=False)
     problem = spec.build()
     pos = load_positioner(positioner_spec)
     T_mount = pose_xyzabc(np.concatenate([mount[:3], np.radians(mount[3:])]))

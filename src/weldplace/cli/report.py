@@ -9,8 +9,8 @@ import click
 import numpy as np
 
 from weldplace.cell.placement import VARIABLES
-from weldplace.cli.common import FINITE, compile_notice, emit_json, json_option, out_option
-from weldplace.cli.options import problem_options, spec_from_options
+from weldplace.cli.common import FINITE, compile_notice, emit_json, json_option
+from weldplace.cli.options import case_command
 
 
 @click.command(short_help="Self-contained HTML report of a results folder.")
@@ -105,10 +105,10 @@ def view(folder, as_json):
     show_default=True,
     help="Grid points per axis.",
 )
-@problem_options()
-@out_option("Folder for the figures (PNG, SVG) and landscape.csv.", default=Path("landscape"))
-@json_option
-def landscape(vars_, base, ranges, grid, out_dir, as_json, **case):
+@case_command(
+    out="Folder for the figures (PNG, SVG) and landscape.csv.", out_default=Path("landscape")
+)
+def landscape(vars_, base, ranges, grid, out_dir, as_json, problem):
     """S_P over two placement variables, the others fixed; infeasible regions and why.
 
     Writes landscape_VX_VY.png/svg (S_P, the paper's Figure 10) and feasibility_VX_VY.png/svg
@@ -119,7 +119,6 @@ def landscape(vars_, base, ranges, grid, out_dir, as_json, **case):
     from weldplace.objective.landscape import landscape as compute
     from weldplace.plots.landscape import feasibility_figure, landscape_figure
 
-    problem = spec_from_options(case).build()
     rng = {v: (lo, hi) for v, lo, hi in ranges}
     vx, vy = vars_
     show = sys.stderr.isatty() and not as_json

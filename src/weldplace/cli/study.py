@@ -9,11 +9,12 @@ from pathlib import Path
 
 import click
 
-from weldplace.cli.common import POSITIVE, SEED, emit_json, json_option, out_option
-from weldplace.cli.optimize import budget_option, parse_settings
-from weldplace.cli.options import problem_options, spec_from_options
+from weldplace.cli.common import POSITIVE, emit_json
+from weldplace.cli.optimize import parse_settings
+from weldplace.cli.options import case_command, field_option
 from weldplace.optimize import METHODS
 from weldplace.optimize.settings import coerce
+from weldplace.study.run import PAPER_BUDGET
 from weldplace.study.stats import PAPER_FIGURES
 from weldplace.study.study import StudyPlan, available_cores, default_jobs, run_study
 
@@ -44,14 +45,13 @@ def _methods(text: str) -> tuple[str, ...]:
     show_default=True,
     help="Runs per method (the paper: 20).",
 )
-@budget_option
-@click.option(
-    "--seed",
-    type=SEED,
-    default=0,
-    show_default=True,
-    help="Base seed; each run's seed derives from it, the method and the run number.",
+@field_option(
+    "budget",
+    default=PAPER_BUDGET,
+    note="A study gives every method the paper's 25,000 (50 × 500), so that they compare "
+    "at equal cost.",
 )
+@field_option("seed", note="Each run's seed derives from it, the method and the run number.")
 @click.option(
     "--jobs",
     type=click.IntRange(min=1),
@@ -79,11 +79,11 @@ def _methods(text: str) -> tuple[str, ...]:
     metavar="METHOD.KEY=VALUE",
     help="A method's setting, e.g. --set ddpso.T_s=20. Repeatable.",
 )
-@problem_options()
-@out_option("Study folder; rerunning with the same arguments resumes it.", default=Path("study"))
-@json_option
+@case_command(
+    out="Study folder; rerunning with the same arguments resumes it.", out_default=Path("study")
+)
 def study(
-    methods, runs, budget, seed, jobs, scheduler, reference, settings, out_dir, as_json, **case
+    methods, runs, budget, seed, jobs, scheduler, reference, settings, out_dir, as_json, spec
 ):
     """Repeat each method R times on one case and compare them as the paper does.
 
@@ -102,7 +102,7 @@ def study(
             )
         per_method.setdefault(m, {})[k] = value
     per_method = {m: coerce(m, s, "--set") for m, s in per_method.items()}
-    plan = StudyPlan(spec_from_options(case), names, runs, budget, seed, per_method)
+    plan = StudyPlan(spec, names, runs, budget, seed, per_method)
     t0 = time.perf_counter()
     show = sys.stderr.isatty() and not as_json
     best = {"S_P": None}

@@ -15,6 +15,7 @@ from weldplace.cli.common import (
     json_option,
     out_option,
 )
+from weldplace.cli.options import field_option
 from weldplace.errors import VibrationError
 from weldplace.files import dump_json
 from weldplace.io import write_text_atomic
@@ -39,11 +40,10 @@ from weldplace.vibration.recording import UNITS, read_recording
     metavar="HZ",
     help="Sampling rate [Hz] when the file has no time column (the paper: 25000).",
 )
-@click.option(
-    "--rpm",
-    type=POSITIVE,
+@field_option(
+    "spindle_rpm",
     default=None,
-    help="Spindle speed [rpm]; the fundamental rpm/60 is refined to the nearby peak.",
+    note="Here the fundamental rpm/60 is refined to the nearby peak (default: found).",
 )
 @click.option(
     "--window",
