@@ -179,6 +179,9 @@ FIELDS: tuple[Field, ...] = (
           "smallest clearance allowed between the arm or tool and the fixture, obstacles or "
           "floor", "mm", 0.0, 1000.0, option="--collision-margin", param="collision_margin",
           metavar="MM"),
+    Field("cell", "joint_margin_deg", "joint_margin_deg", "float", 0.0,
+          "joint-limit margin: every joint stays this far inside each of its limits", "°",
+          0.0, 30.0, option="--joint-margin", metavar="DEG"),
     Field("objective", "kind", "objective", "str", STABILITY,
           "stability: maximise S_P (the paper's); deviation: minimise the largest lateral "
           "deviation of the tool from the seam under the welding wrench [mm]",
@@ -245,7 +248,7 @@ class _Spec:
             unit=self.seam_unit,
         )
         return Problem(
-            robot=load_robot(self.robot),
+            robot=with_joint_margin(load_robot(self.robot), self.joint_margin_deg),
             seam=seam,
             force=WeldForce(self.F_d, self.F_r, self.F_l),
             cell=self.make_cell(),
