@@ -22,7 +22,9 @@ from pathlib import Path
 import numba
 
 from weldplace.objective.spec import ProblemSpec
-from weldplace.objective.workspace import map_doc, map_text, workspace_map
+from weldplace.objective.workspace import workspace_map
+from weldplace.results.map import map_doc, map_text
+from weldplace.results.map import rows as map_rows
 
 
 def median_time(fn, repeats: int) -> float:
@@ -52,11 +54,11 @@ def main() -> None:
             f"{cells / t:,.0f} cells/s, {cells * (8 if config == 'auto' else 1) / t:,.0f} "
             "configuration evaluations/s"
         )
-    from weldplace.cli.map import _figure_bytes, _rows
+    from weldplace.cli.map import _figure_bytes
 
     m = workspace_map(ProblemSpec(), n=n)
     t_json = median_time(lambda: map_text(map_doc(m)), 3)
-    t_csv = median_time(lambda: list(_rows(m)), 3)
+    t_csv = median_time(lambda: list(map_rows(m)), 3)
     t_fig = median_time(lambda: _figure_bytes(m, ()), 3)
     with tempfile.TemporaryDirectory() as d:
         p = Path(d) / "map.json"

@@ -9,7 +9,7 @@ from click.testing import CliRunner
 
 from tests.helpers import assert_clean_error
 from weldplace.cli.main import cli
-from weldplace.objective.workspace import read_map
+from weldplace.results.map import read_map
 from weldplace.stability.directions import BENCH_S
 
 

@@ -11,14 +11,8 @@ from weldplace.errors import InputError, StudyError
 from weldplace.objective.kernel import COLLISION, LIMIT, UNREACHABLE
 from weldplace.objective.reference import reference_evaluate
 from weldplace.objective.spec import ProblemSpec
-from weldplace.objective.workspace import (
-    REASONS,
-    map_doc,
-    map_problem,
-    map_text,
-    read_map,
-    workspace_map,
-)
+from weldplace.objective.workspace import REASONS, map_problem, workspace_map
+from weldplace.results.map import map_doc, map_text, read_map
 from weldplace.robot.ik import CONFIGURATIONS
 from weldplace.robot.model import load_robot
 from weldplace.stability.directions import BENCH_S, BENCH_TCP, feed_directions

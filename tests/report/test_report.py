@@ -185,7 +185,9 @@ def test_study_report_and_landscape_cli(tmp_path):
 
 def test_report_of_a_random_folder_fails(tmp_path):
     res = CliRunner().invoke(cli, ["report", str(tmp_path)])
-    assert res.exit_code == 2 and "neither a run folder" in res.stderr
+    assert res.exit_code == 2 and "no results to view or report" in res.stderr
+    # one message, naming every folder kind by its marking file (`results.KINDS`)
+    assert "a run folder (result.json)" in res.stderr and "a map folder (map.json)" in res.stderr
 
 
 def test_report_renders_in_headless_chromium(tmp_path):

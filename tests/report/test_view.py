@@ -124,7 +124,7 @@ def test_map_scene_stands_the_robot_on_the_stiffest_cell(map_folder, run_folder)
     """A map folder alone: the robot's TCP at the map's largest S, with S there equal to
     the map's; the map is a layer with holes where infeasible; in a run folder the map
     becomes a layer over the run's scene."""
-    from weldplace.objective.workspace import read_map
+    from weldplace.results.map import read_map
 
     m = read_map(map_folder / "map.json")
     scene = scene_of(map_folder)
@@ -347,7 +347,7 @@ def test_failure_text_from_user_files_is_escaped():
 def test_results_that_no_longer_match_their_inputs_are_refused(tmp_path, positioner_folder):
     """A robot file edited after the run, a positioner points file edited by hand, two
     results in one folder: refused or resolved as the report does, nothing written."""
-    from weldplace.report.folders import folder_kind
+    from weldplace.results import folder_kind
 
     robot = tmp_path / "robot.toml"
     shutil.copy(files("weldplace.robot").joinpath("data/fsw-heavy.toml"), robot)

@@ -5,7 +5,6 @@ from __future__ import annotations
 import click
 import numpy as np
 
-from weldplace import __version__
 from weldplace.cell.placement import check_placement
 from weldplace.cli.common import (
     compile_notice,
@@ -15,38 +14,12 @@ from weldplace.cli.common import (
     placement_option,
 )
 from weldplace.cli.options import problem_options, spec_from_options
-from weldplace.files import dump_json
-from weldplace.io import write_csv_atomic, write_text_atomic
-from weldplace.objective.compensate import EXTRA_COLUMNS, CompensatedPath, compensate_placement
-from weldplace.objective.report import POINT_COLUMNS
+from weldplace.objective.compensate import compensate_placement
+from weldplace.results import compensate as files
+from weldplace.results.common import printed
 from weldplace.stability.compensation import MAX_ITERATIONS
 
-POINTS_FILE = "compensated_points.csv"
-RESULT_FILE = "compensation.json"
-
-
-def write_compensation(out_dir, cp: CompensatedPath, spec) -> dict:
-    """Write the commanded path (`POINTS_FILE`) and its summary (`RESULT_FILE`) into
-    ``out_dir``; return the summary with ``points_file``.
-
-    In `RESULT_FILE` ``points_file`` is the file name, relative to the folder (the folder
-    can move); in the returned summary (``--json``) it is ``out_dir / POINTS_FILE``, a path
-    usable from the working directory (absolute where ``--out`` was)."""
-    doc = cp.summary()
-    doc["placement"] = cp.placement.tolist()
-    out_dir.mkdir(parents=True, exist_ok=True)
-    rows = cp.rows()
-    full = {
-        **doc,
-        "points_file": POINTS_FILE,
-        "problem": spec.to_dict(),
-        "inputs": spec.inputs(),
-        "version": __version__,
-    }
-    write_csv_atomic(out_dir / POINTS_FILE, rows, (*POINT_COLUMNS, *EXTRA_COLUMNS))
-    write_text_atomic(out_dir / RESULT_FILE, dump_json(full) + "\n")
-    doc["points_file"] = str(out_dir / POINTS_FILE)
-    return doc
+POINTS_FILE, RESULT_FILE = files.POINTS_FILE, files.RESULT_FILE
 
 
 @click.command(short_help="Commanded path that lands on the seam under the welding force.")
@@ -84,7 +57,7 @@ def compensate(placement, max_iter, out_dir, as_json, **case):
     problem = spec.build()
     with compile_notice():
         cp = compensate_placement(problem, np.array(placement), max_iter)
-    doc = write_compensation(out_dir, cp, spec)
+    doc = printed(files.write_compensation(out_dir, cp, spec), out_dir, ("points_file",))
     if as_json:
         emit_json(doc)
         return

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import io
-import math
 import shlex
 import sys
 from pathlib import Path
@@ -12,24 +10,21 @@ import click
 
 from weldplace.cli.common import FINITE, compile_notice, emit_json, json_option, out_option
 from weldplace.cli.options import problem_options, spec_from_options
-from weldplace.io import check_targets, write_bytes_atomic, write_csv_atomic, write_text_atomic
 from weldplace.objective.report import obstacle_shapes
 from weldplace.objective.workspace import (
     DEFAULT_GRID,
     DEFAULT_LEVEL,
     GRID_RANGE,
     PLANES,
-    REASONS,
-    map_doc,
     map_problem,
-    map_text,
     workspace_map,
 )
-from weldplace.robot.ik import CONFIGURATIONS
+from weldplace.report.page import figure_bytes
+from weldplace.results import map as map_files
+from weldplace.results.common import printed
 from weldplace.stability.directions import FEEDS
 
-FILES = ("map.json", "map.csv", "map.png", "map.svg")
-CSV_COLUMNS = ("x_mm", "y_mm", "z_mm", "S", "reason", "configuration")
+FILES = map_files.FILES
 
 
 def _range(name: str, what: str):
@@ -138,12 +133,12 @@ def map_(feed, plane, z_level, y_level, u_range, v_range, grid, out_dir, as_json
         )
     if bar is not None:
         bar.render_finish()
-    doc = map_doc(m, map_command(m.settings))
+    record = map_files.map_doc(m, map_command(m.settings))
     figure = _figure_bytes(m, obstacle_shapes(map_problem(spec, feed)))
-    _write(out_dir, m, doc, figure)
-    summary = _summary(m, doc, out_dir)
+    map_files.write_map(out_dir, m, record, figure)
+    doc = summary = printed(record, out_dir, ("files",))
     if as_json:
-        emit_json(summary)
+        emit_json(doc)
         return
     click.echo(
         f"{doc['settings']['robot_name']}, feed {feed}, tilt {m.tilt_deg:g}°, {plane} plane at "
@@ -162,21 +157,6 @@ def map_(feed, plane, z_level, y_level, u_range, v_range, grid, out_dir, as_json
     )
     click.echo("written    " + ", ".join(summary["files"]))
     click.echo(f"3D view    weldplace view {out_dir} (the map as a translucent layer)")
-
-
-def _summary(m, doc: dict, out_dir: Path) -> dict:
-    s = doc["summary"]
-    tcp = s["S_max_tcp_m"]
-    return {
-        "feasible_fraction": s["feasible_fraction"],
-        "S_max": s["S_max"],
-        "S_max_tcp_mm": None if tcp is None else [1e3 * c for c in tcp],
-        "bench_S": m.bench["S"][m.feed],
-        "bench": m.bench,
-        "counts": {name: int((m.reason == k).sum()) for k, name in REASONS.items()},
-        "settings": doc["settings"],
-        "files": [str(out_dir / f) for f in FILES],
-    }
 
 
 def map_command(s: dict) -> str:
@@ -202,39 +182,4 @@ def _figure_bytes(m, obstacles) -> dict[str, bytes]:
     """The figure rendered to memory first, so a failure writes nothing."""
     from weldplace.plots.workspace import workspace_figure  # matplotlib: only when drawn
 
-    fig = workspace_figure(m, obstacles)
-    out = {}
-    for ext in ("png", "svg"):
-        buf = io.BytesIO()
-        fig.savefig(buf, format=ext, dpi=110)
-        out[ext] = buf.getvalue()
-    return out
-
-
-def _rows(m):
-    """map.csv's rows, one per grid cell, as they are written (a 1000 × 1000 map would
-    not fit in memory as a list of dicts)."""
-    tcp = 1e3 * m.tcps()
-    for i in range(len(m.v)):
-        for j in range(len(m.u)):
-            S = float(m.S[i, j])
-            yield {
-                "x_mm": float(tcp[i, j, 0]),
-                "y_mm": float(tcp[i, j, 1]),
-                "z_mm": float(tcp[i, j, 2]),
-                "S": S if math.isfinite(S) else None,
-                "reason": REASONS[int(m.reason[i, j])],
-                "configuration": CONFIGURATIONS[int(m.configuration[i, j])],
-            }
-
-
-def _write(out_dir: Path, m, doc: dict, figure: dict[str, bytes]) -> None:
-    """Every file of the folder, each written atomically once the map, its JSON text and
-    the figure are computed (only the CSV's formatting runs while writing)."""
-    text = map_text(doc)
-    check_targets([out_dir, *(out_dir / f for f in FILES)], dirs=(out_dir,))
-    out_dir.mkdir(parents=True, exist_ok=True)
-    write_csv_atomic(out_dir / "map.csv", _rows(m), CSV_COLUMNS)
-    write_text_atomic(out_dir / "map.json", text)
-    for ext, data in figure.items():
-        write_bytes_atomic(out_dir / f"map.{ext}", lambda fh, data=data: fh.write(data))
+    return figure_bytes(workspace_figure(m, obstacles))

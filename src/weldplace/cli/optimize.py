@@ -6,11 +6,9 @@ import sys
 from dataclasses import replace
 
 import click
-import numpy as np
 
-from weldplace import __version__
-from weldplace.case.file import Case, write_case_folder
-from weldplace.cell.placement import UNITS, VARIABLES, placement_pose
+from weldplace.case.file import Case
+from weldplace.cell.placement import UNITS, VARIABLES
 from weldplace.cli.common import (
     POSITIVE,
     SEED,
@@ -21,13 +19,12 @@ from weldplace.cli.common import (
     out_option,
 )
 from weldplace.cli.options import case_from_context, problem_options, spec_from_options
-from weldplace.files import dump_json
-from weldplace.io import write_csv_atomic, write_text_atomic
 from weldplace.objective.problem import OBJECTIVES, STABILITY
-from weldplace.objective.report import POINT_COLUMNS, point_rows
 from weldplace.optimize import METHODS
 from weldplace.optimize.settings import coerce
-from weldplace.robot.controller import convention_doc
+from weldplace.results import compensate as comp_files
+from weldplace.results import run as run_files
+from weldplace.results.common import printed
 from weldplace.study.run import DEFAULT_METHOD, PAPER_BUDGET, make_optimizer, optimize_placement
 
 
@@ -172,23 +169,10 @@ def optimize(
             run = optimize_placement(problem, method, seed, budget, opts, progress)
     else:
         run = optimize_placement(problem, method, seed, budget, opts)
-    record = run.record()
-    doc = {
-        "method": method,
-        "seed": seed,
-        "placement": record["placement"],
-        "S_P": record["S_P"],
-        "nfev": record["nfev"],
-        "feasible": record["feasible"],
-        "objective": objective,
-        "max_lateral_deviation_mm": record["max_lateral_deviation_mm"],
-        "lateral_model": "linear",  # Δx = J K⁻¹ Jᵀ W (SPEC §9); compensate: fk_deflected
-        "configuration": record["configuration"],
-        "agreement": record["agreement"],
-        "elapsed_s": record["elapsed_s"],
-    }
+    extra = {}
     if min_frequency_margin is not None:
-        doc["min_frequency_margin_pct"], doc["rpm"] = min_frequency_margin, rpm
+        extra = {"min_frequency_margin_pct": min_frequency_margin, "rpm": rpm}
+    record = run_files.run_record(run, spec, problem, budget, extra)
     cp = None
     if out_dir is not None and with_compensation and record["feasible"]:
         # before anything is written: a compensation that fails leaves no folder behind
@@ -197,39 +181,13 @@ def optimize(
 
         cp = compensate_placement(problem, run.result.x, compensate_max_iter or MAX_ITERATIONS)
     if out_dir is not None:
-        out_dir.mkdir(parents=True, exist_ok=True)
-        full = {
-            **record,
-            "budget": budget,
-            "problem": spec.to_dict(),
-            "inputs": spec.inputs(),
-            "version": __version__,
-            "pose_matrix": placement_pose(np.array(record["placement"])).tolist(),
-            "angle_convention": convention_doc(problem.robot),  # of points.csv
-        }
-        full["case"] = write_case_folder(out_dir, Case(spec, method, seed, budget, opts)).name
-        write_text_atomic(out_dir / "result.json", dump_json(full) + "\n")
-        write_csv_atomic(
-            out_dir / "points.csv", point_rows(problem, run.result.x, run.evaluation), POINT_COLUMNS
-        )
-        doc["out"] = str(out_dir)
         if cp is not None:
-            from weldplace.cli.compensate import write_compensation
-
-            comp = write_compensation(out_dir, cp, spec)
-            doc["compensation"] = {
-                k: comp[k]
-                for k in (
-                    "residual_before_mm",
-                    "residual_after_mm",
-                    "max_lateral_before_mm",
-                    "max_lateral_after_mm",
-                    "lateral_model",
-                    "iterations",
-                    "feasible",
-                    "points_file",
-                )
-            }
+            comp = comp_files.write_compensation(out_dir, cp, spec)
+            record["compensation"] = {k: comp[k] for k in run_files.COMPENSATION_KEYS}
+        record = run_files.write_run(
+            out_dir, record, run, problem, Case(spec, method, seed, budget, opts)
+        )
+    doc = printed(record, out_dir, run_files.PATH_KEYS)
     if as_json:
         emit_json(doc)
         return
@@ -265,8 +223,9 @@ def optimize(
         )
     if out_dir is not None:
         click.echo(
-            f"written    {out_dir / 'result.json'}, {out_dir / 'points.csv'}, "
-            f"{out_dir / 'case.toml'} (replay: weldplace optimize --case {out_dir / 'case.toml'})"
+            f"written    {out_dir / run_files.RESULT_FILE}, {out_dir / run_files.POINTS_FILE}, "
+            f"{out_dir / record['case']} (replay: weldplace optimize --case "
+            f"{out_dir / record['case']})"
         )
     if "compensation" in doc:
         c = doc["compensation"]

@@ -8,11 +8,11 @@ import time
 import click
 import numpy as np
 
-from weldplace import __version__
 from weldplace.cli.common import SEED, compile_notice, emit_json, json_option, out_option
 from weldplace.cli.options import problem_options, spec_from_options
-from weldplace.files import dump_json
-from weldplace.io import write_csv_atomic, write_text_atomic
+from weldplace.report.deflection import pareto_figure_bytes
+from weldplace.results import pareto as files
+from weldplace.results.common import printed
 from weldplace.study.pareto import (
     DEFAULT_GENERATIONS,
     DEFAULT_POP,
@@ -20,17 +20,7 @@ from weldplace.study.pareto import (
     pareto_front,
 )
 
-RESULT_FILE = "pareto.json"
-FRONT_FILE = "pareto_front.csv"
-FRONT_COLUMNS = ("x_m", "y_m", "z_m", "A_deg", "B_deg", "C_deg", "S_P", "max_lateral_deviation_mm")
-
-
-def _entry(P, S_P, dev) -> dict:
-    return {
-        "placement": [float(v) for v in P],
-        "S_P": float(S_P),
-        "max_lateral_deviation_mm": float(dev),
-    }
+RESULT_FILE, FRONT_FILE = files.RESULT_FILE, files.FRONT_FILE
 
 
 @click.command(short_help="Front of S_P against the largest lateral deviation (NSGA-II).")
@@ -85,34 +75,11 @@ def pareto(seed, pop_size, generations, samples, extremes, out_dir, as_json, **c
     say = (lambda text: click.echo(text + "...", err=True)) if show else None
     res = pareto_front(problem, seed, pop_size, generations, samples, extremes, say)
     elapsed = time.perf_counter() - t0
-    front = [_entry(*a) for a in zip(res.placements, res.S_P, res.max_lateral_mm, strict=True)]
-    i_s, i_d = int(np.argmax(res.S_P)), int(np.argmin(res.max_lateral_mm))
-    doc = {
-        "front": front,
-        "n_front": len(front),
-        "stability_optimal": front[i_s],
-        "deviation_optimal": front[i_d],
-        "spearman": res.spearman,
-        "spearman_p": res.spearman_p,
-        **(
-            {"spearman_note": res.spearman_note, "spearman_p_note": res.spearman_note}
-            if res.spearman_note
-            else {}
-        ),
-        "samples": res.samples,
-        "samples_feasible": res.samples_feasible,
-        "nfev": res.nfev,
-        "seed": seed,
-        "settings": {
-            "pop": pop_size,
-            "generations": generations,
-            "samples": samples,
-            "extremes": extremes,
-        },
-        "elapsed_s": elapsed,
-    }
-    _write(out_dir, doc, res, spec)
-    doc["files"] = [str(out_dir / f) for f in (RESULT_FILE, FRONT_FILE, "pareto.png", "pareto.svg")]
+    settings = {"pop": pop_size, "generations": generations, "samples": samples}
+    record = files.pareto_record(res, spec, seed, settings | {"extremes": extremes}, elapsed)
+    files.write_pareto(out_dir, record, pareto_figure_bytes(record))
+    doc = printed(record, out_dir, ("files",))
+    front = doc["front"]
     if as_json:
         emit_json(doc)
         return
@@ -120,7 +87,8 @@ def pareto(seed, pop_size, generations, samples, extremes, out_dir, as_json, **c
         f"front      {len(front)} non-dominated placements ({res.nfev} evaluations, "
         f"{elapsed:.1f} s)"
     )
-    for name, e in (("stability", front[i_s]), ("deviation", front[i_d])):
+    for name in ("stability", "deviation"):
+        e = doc[f"{name}_optimal"]
         click.echo(
             f"{name:<10} S_P {e['S_P']:.2f}, largest lateral deviation "
             f"{e['max_lateral_deviation_mm']:.4f} mm at {np.round(e['placement'], 4).tolist()}"
@@ -133,59 +101,3 @@ def pareto(seed, pop_size, generations, samples, extremes, out_dir, as_json, **c
             f"{res.samples_feasible} random feasible placements of {res.samples}"
         )
     click.echo(f"written    {', '.join(doc['files'])}")
-
-
-def _write(out_dir, doc, res, spec) -> None:
-    """The figure, the front table, then the JSON that says the run is complete."""
-    out_dir.mkdir(parents=True, exist_ok=True)
-    write_figure(out_dir, doc, res.sample_S_P, res.sample_max_lateral_mm)
-    write_front(out_dir, doc["front"])
-    full = {
-        **doc,
-        "sample_S_P": res.sample_S_P.tolist(),
-        "sample_max_lateral_deviation_mm": res.sample_max_lateral_mm.tolist(),
-        "problem": spec.to_dict(),
-        "inputs": spec.inputs(),
-        "version": __version__,
-    }
-    write_text_atomic(out_dir / RESULT_FILE, dump_json(full) + "\n")
-
-
-def write_figure(out_dir, doc, sample_S_P, sample_dev) -> list[str]:
-    """pareto.png and pareto.svg of the front in ``doc`` and the random samples."""
-    from weldplace.io import write_bytes_atomic
-    from weldplace.plots.deflection import pareto_figure
-
-    s, d = doc["stability_optimal"], doc["deviation_optimal"]
-    front = doc["front"]
-    fig = pareto_figure(
-        np.array([e["S_P"] for e in front], dtype=float),
-        np.array([e["max_lateral_deviation_mm"] for e in front], dtype=float),
-        np.asarray(sample_S_P, dtype=float),
-        np.asarray(sample_dev, dtype=float),
-        (s["S_P"], s["max_lateral_deviation_mm"]),
-        (d["S_P"], d["max_lateral_deviation_mm"]),
-    )
-    names = []
-    for ext in ("png", "svg"):
-        write_bytes_atomic(
-            out_dir / f"pareto.{ext}", lambda fh, ext=ext: fig.savefig(fh, format=ext, dpi=110)
-        )
-        names.append(f"pareto.{ext}")
-    return names
-
-
-def write_front(out_dir, front) -> list[str]:
-    """`FRONT_FILE`: one row per non-dominated placement."""
-    rows = [
-        dict(
-            zip(
-                FRONT_COLUMNS,
-                (*e["placement"], e["S_P"], e["max_lateral_deviation_mm"]),
-                strict=True,
-            )
-        )
-        for e in front
-    ]
-    write_csv_atomic(out_dir / FRONT_FILE, rows, FRONT_COLUMNS)
-    return [FRONT_FILE]

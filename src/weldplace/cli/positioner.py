@@ -10,7 +10,6 @@ from dataclasses import replace
 import click
 import numpy as np
 
-from weldplace import __version__
 from weldplace.cli.common import (
     FINITE,
     SEED,
@@ -23,7 +22,10 @@ from weldplace.cli.common import (
 from weldplace.cli.options import problem_options, spec_from_options
 from weldplace.objective.problem import AUTO
 from weldplace.positioner.model import DEFAULT_POSITIONER
-from weldplace.robot.controller import convention_doc
+from weldplace.report.page import Figures
+from weldplace.report.positioner import write_figures
+from weldplace.results import positioner as files
+from weldplace.results.common import printed
 from weldplace.robot.ik import CONFIGURATIONS, DEFAULT_CONFIGURATION
 
 
@@ -48,12 +50,6 @@ class _Stages:
         if self.bar is not None:
             self.bar.render_finish()
             self.bar = None
-
-
-def _gain(new, old) -> float | None:
-    if new is None or old is None or old == 0:
-        return None
-    return 100.0 * (new - old) / old
 
 
 @click.command(short_help="Coordinated weld on a positioner against the static baseline.")
@@ -174,80 +170,28 @@ def positioner(
     finally:
         stages.close()
     elapsed = time.perf_counter() - t0
-    S_static = static.evaluation.S[0] if static.feasible else None
-    doc = {
-        "base": list(static.base),
-        "T_base": link.T_base.tolist(),
-        "mount": T_mount.tolist(),
-        "positioner": pos.name,
-        "configuration": weld_problem.configuration,
-        "static": {
-            "S_P": static.S_P,
-            "S_min": static.S_min,
-            "q_p_deg": np.degrees(static.qp).tolist(),
-            "placement": static.placement.tolist(),
-            "feasible": static.feasible,
-        },
-        "coordinated": {
-            "S_P": coord.S_P,
-            "S_min": coord.S_min,
-            "q_p_deg_range": [
-                [float(np.degrees(coord.qp[:, j].min())), float(np.degrees(coord.qp[:, j].max()))]
-                for j in range(pos.n_axes)
-            ],
-        },
-        "gain_pct": {
-            "S_P": _gain(coord.S_P, static.S_P),
-            "S_min": _gain(coord.S_min, static.S_min),
-        },
-        "grid": {
-            "shape": list(coord.grid_shape),
-            "step_deg": coord.grid_step_deg,
-            "states": int(np.prod(coord.grid_shape)),
-            "distinct_states": coord.distinct_states,
-            "kernel_evals": coord.timings["kernel_evals"],
-            "window_fallbacks": coord.fallback,
-            "S_P_grid": coord.grid_S_P,
-            "refine_rounds": coord.refine_rounds,
-        },
-        "n_points": problem.n_points,
-        "elapsed_s": elapsed,
-        "points_file": None,
+    settings = {
+        "feed_rate_mm_s": feed_rate,
+        "grid_step_deg": grid_step,
+        "base_given": base is not None,
+        "mount_xyzabc": list(mount),
+        "static_method": static.method,
+        "static_budget": static_budget,
+        "static_nfev": static.nfev,
+        "static_settings": static.settings,
+        "max_step_deg": problem.max_step_deg,
     }
+    doc = files.positioner_record(
+        spec, problem, weld_problem, link, coord, static, settings, seed, elapsed, out_dir
+    )
     if out_dir is not None:
-        from weldplace.positioner.files import write_results
-
-        doc["points_file"] = str(out_dir / "points.csv")
-        settings = {
-            "positioner": pos.to_dict(),
-            "feed_rate_mm_s": feed_rate,
-            "grid_step_deg": grid_step,
-            "base_given": base is not None,
-            "mount_xyzabc": list(mount),
-            "static_method": static.method,
-            "static_budget": static_budget,
-            "static_nfev": static.nfev,
-            "static_settings": static.settings,
-            "max_step_deg": problem.max_step_deg,
-        }
-        full = {
-            **doc,
-            "seed": seed,
-            "version": __version__,
-            "settings": settings,
-            "problem": spec.to_dict(),
-            "inputs": spec.inputs(),
-            "angle_convention": convention_doc(problem.robot),  # of points.csv
-            "timings": coord.timings | {"static_s": static.elapsed_s},
-        }
-        write_results(out_dir, full, link, coord, static, S_static)
-        from weldplace.positioner.files import read_results
-        from weldplace.report.positioner import positioner_figures, save_figures
-
-        _, cols = read_results(out_dir)
-        save_figures(out_dir / "figures", positioner_figures(full, cols, problem))
+        files.write_positioner(out_dir, doc, link, coord, static)
+        written = files.read_positioner(out_dir)  # the folder as report and view read it
+        figures = Figures(out_dir / files.FIGURES_DIR)
+        write_figures(written, figures)
+        figures.write()
     if as_json:
-        emit_json(doc)
+        emit_json(printed(doc, out_dir))
         return
     click.echo(
         f"positioner {pos.name}, base x = {static.base[0]:.4g} m, y = {static.base[1]:.4g} m, "
@@ -271,7 +215,9 @@ def positioner(
         f"{elapsed:.1f} s"
     )
     if out_dir is not None:
-        click.echo(f"written    {out_dir}/points.csv, positioner.json, figures/")
+        click.echo(
+            f"written    {out_dir / files.POINTS_FILE}, {files.RESULT_FILE}, {files.FIGURES_DIR}/"
+        )
 
 
 def _check_base(base, problem) -> None:

@@ -14,6 +14,7 @@ from weldplace.cli.optimize import budget_option, parse_settings
 from weldplace.cli.options import problem_options, spec_from_options
 from weldplace.optimize import METHODS
 from weldplace.optimize.settings import coerce
+from weldplace.results.common import printed
 from weldplace.study.stats import PAPER_FIGURES
 from weldplace.study.study import StudyPlan, available_cores, default_jobs, run_study
 
@@ -129,9 +130,9 @@ def study(
         click.echo(f"note: {text}", err=True)
 
     stats = run_study(plan, out_dir, jobs, scheduler, reference, on_run, notify)
-    wall = time.perf_counter() - t0
+    wall = stats["wall_s"]
     if as_json:
-        emit_json({"out": str(out_dir), "wall_s": wall, **stats})
+        emit_json(printed(stats, out_dir))
         return
     click.echo(format_table(stats))
     click.echo(

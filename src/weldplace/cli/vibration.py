@@ -135,7 +135,7 @@ def vibration(
         raise click.UsageError("give a recording FILE or --demo (not both)")
     modes = None
     if modes_file is not None:  # predicted modes of a placement (issue #13)
-        from weldplace.modes.seam import predicted_modes
+        from weldplace.results.modes import predicted_modes
 
         modes = predicted_modes(modes_file)
     if demo:

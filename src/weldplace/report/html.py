@@ -1,19 +1,19 @@
-"""One self-contained HTML report (figures embedded, no external resources) for the
-folder of a run (`weldplace optimize --out`) or of a study (`weldplace study --out`)."""
+"""One self-contained HTML report (figures embedded, no external resources) for any
+results folder `weldplace.results.open` reads: a run, a study, a Pareto front, a
+compensated path, a positioner or a workspace map. One table (`PAGES`) gives each folder
+kind its page; the view of the same folder is embedded."""
 
 from __future__ import annotations
 
-import base64
 import html
-import io
 from pathlib import Path
 
 import numpy as np
 
-from weldplace import __version__
+from weldplace import results
 from weldplace.cell.placement import UNITS, VARIABLES, placement_pose
-from weldplace.errors import InputError
-from weldplace.io import check_targets, write_bytes_atomic, write_text_atomic
+from weldplace.io import check_targets, write_text_atomic
+from weldplace.modes.seam import seam_modes
 from weldplace.objective.report import (
     ellipsoid_at,
     obstacle_shapes,
@@ -21,87 +21,22 @@ from weldplace.objective.report import (
     point_rows,
     robot_chains,
 )
-from weldplace.objective.spec import ProblemSpec
-from weldplace.report.deflection import (
-    COMPENSATION,
-    PARETO,
-    compensation_title,
-    deviation_section,
-    pareto_section,
-    regenerate_pareto_files,
-)
-from weldplace.report.folders import (
-    COMP_HINT,
-    PARETO_HINT,
-    RUN_KEYS,
-    folder_kind,
-    load_record,
-    pareto_best,
-    read_study,
-    record_problem,
-)
+from weldplace.report.deflection import deviation_section, pareto_figure_bytes, pareto_section
+from weldplace.report.modes import modes_section
+from weldplace.report.page import Figures, fmt, page, png_figure, table
+from weldplace.report.positioner import NOTE as POSITIONER_NOTE
+from weldplace.report.positioner import positioner_body
+from weldplace.report.sources import scene_of
+from weldplace.report.view import view_html
+from weldplace.results import pareto as pareto_files
+from weldplace.results.common import load_record
 from weldplace.study.stats import PAPER_FIGURES
 
-CSS = """
-body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;color:#222;line-height:1.4}
-h1{font-size:1.6em}h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:1.6em}
-table{border-collapse:collapse;margin:.6em 0}td,th{border:1px solid #ccc;padding:.25em .6em;
-text-align:right}th{background:#f3f3f3}td.l,th.l{text-align:left}img{max-width:100%}
-.note{color:#555;font-size:.9em}code{background:#f3f3f3;padding:0 .2em}
-"""
+REPORT_FILE = "report.html"
+FIGURES_DIR = "figures"
 
 
-class _Figures:
-    """Embeds figures in the page and keeps each as PNG and SVG for ``folder``; `write`
-    saves them once the whole page is built, so a failure leaves nothing behind."""
-
-    def __init__(self, folder: Path):
-        self.folder = folder
-        self.saved: list[str] = []
-        self._pending: list[tuple[Path, bytes]] = []
-
-    def __call__(self, fig, alt: str, name: str) -> str:
-        for ext in ("png", "svg"):
-            buf = io.BytesIO()
-            fig.savefig(buf, format=ext, dpi=110)
-            self._pending.append((self.folder / f"{name}.{ext}", buf.getvalue()))
-        return _img(fig, alt)
-
-    def write(self) -> None:
-        if not self._pending:
-            return
-        self.folder.mkdir(parents=True, exist_ok=True)
-        for path, data in self._pending:
-            write_bytes_atomic(path, lambda fh, data=data: fh.write(data))
-            self.saved.append(str(path))
-        self._pending.clear()
-
-
-def _img(fig, alt: str) -> str:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=100)
-    data = base64.b64encode(buf.getvalue()).decode()
-    return f'<figure><img alt="{html.escape(alt)}" src="data:image/png;base64,{data}"></figure>'
-
-
-def _table(head: list[str], rows: list[list], left: int = 1) -> str:
-    def cell(tag, v, i):
-        cls = ' class="l"' if i < left else ""
-        return f"<{tag}{cls}>{html.escape(str(v))}</{tag}>"
-
-    out = ["<table>"]
-    if any(head):
-        out.append("<tr>" + "".join(cell("th", h, i) for i, h in enumerate(head)) + "</tr>")
-    for r in rows:
-        out.append("<tr>" + "".join(cell("td", v, i) for i, v in enumerate(r)) + "</tr>")
-    return "\n".join(out) + "</table>"
-
-
-def _f(v, fmt=".2f"):
-    return "–" if v is None else format(v, fmt)
-
-
-def _setup(spec: ProblemSpec, problem) -> str:
+def _setup(spec, problem) -> str:
     f = problem.force.tool_vector
     bounds = ", ".join(
         f"{v} = {lo:g}" if lo == hi else f"{v} ∈ [{lo:g}, {hi:g}]"
@@ -125,27 +60,29 @@ def _setup(spec: ProblemSpec, problem) -> str:
             f"h = {spec.keepout_height:g} m",
         ],
     ]
-    return "<h2>Setup</h2>" + _table(["", ""], rows, left=2)
+    return "<h2>Setup</h2>" + table(["", ""], rows, left=2)
 
 
 def _placement_section(problem, record: dict, heading: str, img) -> str:
     """Best placement, its matrix, per-point summary and the per-placement figures."""
-    from weldplace.plots.placement import cell_figure, ellipsoid_figure, seam_profile_figure
+    from weldplace.plots.placement import (  # matplotlib
+        cell_figure,
+        ellipsoid_figure,
+        seam_profile_figure,
+    )
 
     P = np.array(record["placement"])
     ev = problem.evaluate(P)
     T = placement_pose(P)
     parts = [f"<h2>{html.escape(heading)}</h2>"]
     parts.append(
-        _table(
-            ["", *VARIABLES], [["P_w", *(f"{v:.4g} {u}" for v, u in zip(P, UNITS, strict=True))]]
-        )
+        table(["", *VARIABLES], [["P_w", *(f"{v:.4g} {u}" for v, u in zip(P, UNITS, strict=True))]])
     )
     parts.append(
         '<p class="note">T_w = Trans(x, y, z) · Rz(A) · Ry(B) · Rx(C); the workpiece '
         "frame in the robot base frame (translation in m):</p>"
     )
-    parts.append(_table(["T_w", "", "", ""], [[f"{v:.6f}" for v in row] for row in T], left=0))
+    parts.append(table(["T_w", "", "", ""], [[f"{v:.6f}" for v in row] for row in T], left=0))
     feasible = bool(ev.feasible[0])
     S = ev.S[0]
     parts.append(
@@ -164,17 +101,17 @@ def _placement_section(problem, record: dict, heading: str, img) -> str:
     order = np.argsort(np.where(np.isfinite(S), S, np.inf))[:5]
     parts.append(
         "<p>Weakest seam points:</p>"
-        + _table(
+        + table(
             ["point", "s [mm]", "S", "L_e [N/µm]", "L_a2 [m]", "L_a3 [m]", "q1..q6 [°]"],
             [
                 [
                     rows[i]["point"],
                     f"{s_mm[i]:.0f}",
-                    _f(rows[i]["S"], ".4f"),
-                    _f(rows[i]["L_e_N_per_um"], ".4f"),
-                    _f(rows[i]["L_a2_m"], ".4f"),
-                    _f(rows[i]["L_a3_m"], ".4f"),
-                    " ".join(_f(rows[i][f"q{j}_deg"], ".1f") for j in range(1, 7)),
+                    fmt(rows[i]["S"], ".4f"),
+                    fmt(rows[i]["L_e_N_per_um"], ".4f"),
+                    fmt(rows[i]["L_a2_m"], ".4f"),
+                    fmt(rows[i]["L_a3_m"], ".4f"),
+                    " ".join(fmt(rows[i][f"q{j}_deg"], ".1f") for j in range(1, 7)),
                 ]
                 for i in order
             ],
@@ -216,50 +153,17 @@ def _placement_section(problem, record: dict, heading: str, img) -> str:
         )
     )
     if problem.robot.has_inertia and ev.point_ok[0].any():  # natural frequencies (issue #13)
-        from weldplace.modes.seam import seam_modes
-
-        parts.append(modes_section(seam_modes(problem, P), problem.spindle_rpm, img))
+        sm = seam_modes(problem, P)
+        parts.append(modes_section(sm, problem.spindle_rpm, img, problem.robot))
     return "\n".join(parts)
 
 
-def modes_section(sm, rpm: float, img) -> str:
-    """Natural frequencies along the seam (`modes.seam.SeamModes`), the margin to the
-    spindle at ``rpm`` and the safe speeds."""
-    from weldplace.modes.seam import modes_doc
-    from weldplace.plots.modes import campbell_figure, frequencies_figure
-
-    d = modes_doc(sm, rpm, 10.0)
-    bands = ", ".join(f"{a:.0f}–{b:.0f}" for a, b in d["safe_rpm"]) or "none"
-    rows = [
-        [f"f{m + 1}", f"{d['f_min_hz'][m]:.2f}", f"{d['f_max_hz'][m]:.2f}"]
-        for m in range(len(d["f_min_hz"]))
-    ]
-    return "\n".join(
-        [
-            "<h3>Natural frequencies</h3>",
-            _table(["mode", "min [Hz]", "max [Hz]"], rows),
-            f"<p>At {d['rpm']:g} rpm the smallest margin of a mode to a spindle harmonic "
-            f"(k = 1…5) is {d['margin_pct_min']:.1f} % (point {d['worst_point']}). Spindle "
-            f"speeds keeping 10 % from every mode in {d['rpm_range'][0]:g}–"
-            f"{d['rpm_range'][1]:g} rpm: {bands}.</p>",
-            '<p class="note">Flexible joints, rigid links, from the masses in the robot file '
-            "(fsw-heavy's are estimates).</p>",
-            img(
-                frequencies_figure(sm.s_mm, sm.f, d["rpm"], d["harmonics"]),
-                "natural frequencies along the seam",
-                "modes_along_seam",
-            ),
-            img(
-                campbell_figure(sm.f, d["rpm"], d["harmonics"], d["rpm_range"], d["safe_rpm"]),
-                "Campbell chart",
-                "modes_campbell",
-            ),
-        ]
-    )
-
-
 def _study_section(stats: dict, by_method: dict, free: np.ndarray, img) -> str:
-    from weldplace.plots.study import convergence_figure, ddpso_swarms_figure, solutions_figure
+    from weldplace.plots.study import (  # matplotlib
+        convergence_figure,
+        ddpso_swarms_figure,
+        solutions_figure,
+    )
 
     ref = stats["reference_method"]
     rows = []
@@ -269,16 +173,16 @@ def _study_section(stats: dict, by_method: dict, free: np.ndarray, img) -> str:
             [
                 m,
                 s["runs"],
-                _f(s["max"]),
-                _f(s["mean"]),
-                _f(s["median"]),
-                _f(s["std"]),
+                fmt(s["max"]),
+                fmt(s["mean"]),
+                fmt(s["median"]),
+                fmt(s["std"]),
                 f"{100 * s['within_1pct']:.0f} %",
-                _f(v.get("max_change_pct"), "+.1f"),
-                _f(v.get("mean_change_pct"), "+.1f"),
-                _f(v.get("concentration_S_P")),
-                _f(v.get("mann_whitney_p"), ".2g"),
-                _f(s["mean_elapsed_s"]),
+                fmt(v.get("max_change_pct"), "+.1f"),
+                fmt(v.get("mean_change_pct"), "+.1f"),
+                fmt(v.get("concentration_S_P")),
+                fmt(v.get("mann_whitney_p"), ".2g"),
+                fmt(s["mean_elapsed_s"]),
             ]
         )
     for m, p in PAPER_FIGURES.items():
@@ -287,10 +191,10 @@ def _study_section(stats: dict, by_method: dict, free: np.ndarray, img) -> str:
                 [
                     f"paper {m} (its weldment)",
                     20,
-                    _f(p["max"]),
-                    _f(p["mean"]),
+                    fmt(p["max"]),
+                    fmt(p["mean"]),
                     "–",
-                    _f(p["std"]),
+                    fmt(p["std"]),
                     "–",
                     "–",
                     "–",
@@ -306,7 +210,7 @@ def _study_section(stats: dict, by_method: dict, free: np.ndarray, img) -> str:
         f"evaluations, base seed {plan['seed']}. Best S_P known {stats['best_known']:.2f} "
         f"({stats['best_known_source']}); changes against {ref}. Standard deviations are "
         "sample (ddof = 1); concentration = 1 − σ/σ_ref as in the paper.</p>",
-        _table(
+        table(
             [
                 "method",
                 "runs",
@@ -338,7 +242,7 @@ def _study_section(stats: dict, by_method: dict, free: np.ndarray, img) -> str:
     ]
     parts.append(
         "<p>Solutions, mean ± std:</p>"
-        + _table(
+        + table(
             ["method", *(f"{v} [{u}]" for v, u in zip(VARIABLES, UNITS, strict=True))], var_rows
         )
     )
@@ -353,104 +257,103 @@ def _study_section(stats: dict, by_method: dict, free: np.ndarray, img) -> str:
     return "\n".join(parts)
 
 
-def _deflection(folder: Path, problem, P, img) -> list[str]:
-    """Deviation along the seam (compensated where the folder has it), the Pareto front."""
-    out = [deviation_section(folder, problem, P, img)]
-    if (folder / PARETO).is_file():
-        out.append(pareto_section(folder, img))
-    return out
+def _pareto_of_run(folder: Path, img) -> list[str]:
+    """The Pareto front a run folder may hold beside its run."""
+    path = folder / pareto_files.RESULT_FILE
+    if not path.is_file():
+        return []
+    doc = load_record(path, ("front",), pareto_files.HINT)
+    pareto_files.pareto_best(path, doc)
+    return [pareto_section(folder, doc, img)]
 
 
-def interactive_section(folder: Path) -> str:
-    """The interactive 3D cell view of the folder (`report.view`), plotly.js inline."""
-    from weldplace.report.sources import scene_of
-    from weldplace.report.view import view_html
+def _run_page(res, img) -> tuple[str, list[str]]:
+    r = res.record
+    title = f"Placement of {res.problem.seam.name} ({r['method']}, seed {r['seed']})"
+    body = [
+        _setup(res.spec, res.problem),
+        _placement_section(res.problem, r, "Best placement", img),
+        deviation_section(res.folder, res.problem, res.placement, img),
+        *_pareto_of_run(res.folder, img),
+    ]
+    return title, body
 
-    return "<h2>Interactive cell view</h2>" + view_html(scene_of(folder))
+
+def _study_page(res, img) -> tuple[str, list[str]]:
+    plan, best = res.stats["plan"], res.best
+    free = np.array(res.spec.lower) < np.array(res.spec.upper)
+    title = f"Study: {', '.join(plan['methods'])} on {res.problem.seam.name}"
+    body = [
+        _setup(res.spec, res.problem),
+        _study_section(res.stats, res.by_method, free, img),
+        _placement_section(
+            res.problem,
+            best,
+            f"Best placement of the study ({best['method']}, seed {best['seed']})",
+            img,
+        ),
+        deviation_section(res.folder, res.problem, best["placement"], img),
+    ]
+    return title, body
+
+
+def _pareto_page(res, img) -> tuple[str, list[str]]:
+    title = f"Stability against deviation on {res.problem.seam.name}"
+    body = [_setup(res.spec, res.problem), pareto_section(res.folder, res.record, img)]
+    redone = pareto_files.write_missing(
+        res.folder, res.record, lambda: pareto_figure_bytes(res.record)
+    )
+    if redone:
+        body.append(
+            f'<p class="note">{html.escape(", ".join(redone))} missing from the folder: '
+            f"written again from {pareto_files.RESULT_FILE}.</p>"
+        )
+    return title, body
+
+
+def _compensate_page(res, img) -> tuple[str, list[str]]:
+    title = f"Compensated path of {res.problem.seam.name}"
+    P = np.array(res.placement, dtype=float)
+    body = [
+        _setup(res.spec, res.problem),
+        "<h2>Placement</h2><p>"
+        + html.escape(", ".join(f"{v:.6g}" for v in P))
+        + " (x, y, z [m], A, B, C [°])</p>",
+        deviation_section(res.folder, res.problem, P, img),
+    ]
+    return title, body
+
+
+def _map_page(res, _img) -> tuple[str, list[str]]:
+    png = res.folder / "map.png"
+    body = [png_figure(png.read_bytes(), "workspace map")] if png.is_file() else []
+    return "Workspace stability map", body
+
+
+#: folder kind (`results.KINDS`) → its page: ``(title, sections)`` of the opened folder
+PAGES = {
+    "positioner": positioner_body,
+    "study": _study_page,
+    "run": _run_page,
+    "pareto": _pareto_page,
+    "compensate": _compensate_page,
+    "map": _map_page,
+}
 
 
 def build_report(folder: str | Path) -> Path:
     """Write ``folder/report.html`` (and each figure as PNG and SVG in ``folder/figures``)
-    for a results folder (`KINDS`); return the report's path. Everything is read and
-    checked first: a failure writes nothing."""
+    for a results folder (`results.KINDS`); return the report's path. Everything is read
+    and checked first: a failure writes nothing."""
     folder = Path(folder)
-    kind = folder_kind(folder)
-    if kind is None:
-        raise InputError(
-            f"{folder}: neither a run folder (result.json), a study folder (study.json and "
-            "stats.json), a pareto folder (pareto.json), a positioner folder (positioner.json), "
-            "a compensate folder (compensation.json) nor a map folder (map.json)"
-        )
-    if kind == "positioner":  # its own page
-        from weldplace.report.positioner import build_positioner_report
-
-        return build_positioner_report(folder)
-    out = folder / "report.html"
-    check_targets([out, folder / "figures"], dirs=(folder / "figures",))
-    view = interactive_section(folder)  # reads and checks the folder's files
-    img = _Figures(folder / "figures")
-    if kind == "study":
-        stats, spec, problem, by_method, best = read_study(folder)
-        plan = stats["plan"]
-        title = f"Study: {', '.join(plan['methods'])} on {spec.seam}"
-        body = [
-            _setup(spec, problem),
-            _study_section(stats, by_method, np.array(spec.lower) < np.array(spec.upper), img),
-            _placement_section(
-                problem,
-                best,
-                f"Best placement of the study ({best['method']}, seed {best['seed']})",
-                img,
-            ),
-            deviation_section(folder, problem, best["placement"], img),
-        ]
-    elif kind == "run":
-        record = load_record(folder / "result.json", ("problem", *RUN_KEYS))
-        spec, problem = record_problem(folder / "result.json", record)
-        title = f"Placement of {spec.seam} ({record['method']}, seed {record['seed']})"
-        body = [_setup(spec, problem), _placement_section(problem, record, "Best placement", img)]
-        body += _deflection(folder, problem, record["placement"], img)
-    elif kind == "pareto":  # weldplace pareto --out
-        pdoc = load_record(folder / PARETO, ("problem", "front"), PARETO_HINT)
-        pareto_best(folder / PARETO, pdoc)
-        spec, problem = record_problem(folder / PARETO, pdoc, PARETO_HINT)
-        title = f"Stability against deviation on {spec.seam}"
-        body = [_setup(spec, problem), pareto_section(folder, img)]
-        redone = regenerate_pareto_files(folder, pdoc)
-        if redone:
-            body.append(
-                f'<p class="note">{html.escape(", ".join(redone))} missing from the folder: '
-                f"written again from {PARETO}.</p>"
-            )
-    elif kind == "compensate":  # weldplace compensate --out
-        comp, problem_doc = compensation_title(folder)
-        spec, problem = record_problem(folder / COMPENSATION, {"problem": problem_doc}, COMP_HINT)
-        title = f"Compensated path of {spec.seam}"
-        P = np.array(comp["placement"], dtype=float)
-        body = [
-            _setup(spec, problem),
-            "<h2>Placement</h2><p>"
-            + html.escape(", ".join(f"{v:.6g}" for v in P))
-            + " (x, y, z [m], A, B, C [°])</p>",
-            deviation_section(folder, problem, P, img),
-        ]
-    else:  # a workspace map (weldplace map --out): its heat map and the view
-        title = "Workspace stability map"
-        body = []
-        png = folder / "map.png"
-        if png.is_file():
-            data = base64.b64encode(png.read_bytes()).decode()
-            body.append(
-                f'<figure><img alt="workspace map" src="data:image/png;base64,{data}"></figure>'
-            )
-    body.append(view)
-    doc = (
-        f'<!DOCTYPE html><html lang="en"><head><meta charset="utf-8"><title>'
-        f"{html.escape(title)}</title><style>{CSS}</style></head><body>"
-        f'<h1>{html.escape(title)}</h1><p class="note">weldplace {__version__}. Method of '
-        "Zong, Kang, Chen and Jiang, Processes 2024, 12, 536: S = L_e / (1 + L_a), S_P = Σ S_i."
-        "</p>" + "\n".join(body) + "</body></html>\n"
-    )
+    res = results.open(folder)
+    out = folder / REPORT_FILE
+    check_targets([out, folder / FIGURES_DIR], dirs=(folder / FIGURES_DIR,))
+    view = "<h2>Interactive cell view</h2>" + view_html(scene_of(res))
+    img = Figures(folder / FIGURES_DIR)
+    title, body = PAGES[res.kind](res, img)
+    note = POSITIONER_NOTE if res.kind == "positioner" else None
+    text = page(title, "\n".join([*body, view]), *([note] if note else []))
     img.write()
-    write_text_atomic(out, doc)
+    write_text_atomic(out, text)
     return out

@@ -14,11 +14,15 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from weldplace.cell.obstacles import Box
 from weldplace.cell.placement import placement_pose
+from weldplace.objective.report import point_rows
 from weldplace.plots.view3d import WORKPIECE, box_mesh, lathe_mesh, segment_mesh
 from weldplace.robot.capsules import TOOL_FRAME
 from weldplace.robot.controller import controller_angles
 from weldplace.robot.kinematics import fkine_all
+from weldplace.stability.deflection import pose_deflection
+from weldplace.stability.indices import pose_indices
 
 #: radius of the link skeleton drawn between joint origins [m]
 SKELETON_RADIUS = 0.035
@@ -114,7 +118,6 @@ def robot_bodies(robot) -> list[Body]:
 
 def cell_bodies(cell, extent: np.ndarray) -> list[Body]:
     """Floor (a square under ``extent (2, 2)`` x/y [m]), keep-out cylinder, obstacles."""
-    from weldplace.cell.obstacles import Box
 
     (x0, y0), (x1, y1) = extent
     floor = np.array([[x, y, z] for z in (-0.002, 0.0) for y in (y0, y1) for x in (x0, x1)])
@@ -188,7 +191,6 @@ def colourings(points: dict) -> dict:
 def placement_scene(problem, P, title: str, margin_pct=None) -> Scene:
     """The scene of one static placement ``P (6,)`` [m, °] of ``problem``; the slider
     starts at the weakest point. ``margin_pct (n,)``: frequency margins where known."""
-    from weldplace.objective.report import point_rows
 
     P = np.asarray(P, dtype=float)
     ev = problem.evaluate(P)
@@ -235,8 +237,6 @@ def coordinated_points(problem, q: np.ndarray, S: np.ndarray, s_mm: np.ndarray, 
     """`Scene.points` of a coordinated weld: S from the points file, the indices and the
     deviation of its joint angles ``q (n, 6)`` [rad] recomputed (they are pure functions
     of the pose)."""
-    from weldplace.stability.deflection import pose_deflection
-    from weldplace.stability.indices import pose_indices
 
     ok = np.isfinite(q).all(axis=1)
     qz = np.nan_to_num(q)

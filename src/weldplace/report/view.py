@@ -2,7 +2,7 @@
 over the seam points, a colouring menu and a readout of the point under the tool.
 
 `view_html` is the fragment a report embeds; `build_view` writes ``DIR/view.html`` for any
-results folder `report.scene.scene_of` knows.
+results folder `report.sources.scene_of` knows.
 """
 
 from __future__ import annotations
@@ -12,8 +12,10 @@ import json
 from importlib.resources import files
 from pathlib import Path
 
-from weldplace import __version__
 from weldplace.io import check_targets, write_text_atomic
+from weldplace.plots.view3d import view_figure
+from weldplace.report.page import page
+from weldplace.report.sources import scene_of
 
 VIEW_FILE = "view.html"
 IDS = {
@@ -51,9 +53,7 @@ def _script_json(obj) -> str:
 
 def view_html(scene) -> str:
     """The view of ``scene`` as an HTML fragment with its scripts (plotly.js inline)."""
-    from plotly.offline import get_plotlyjs
-
-    from weldplace.plots.view3d import view_figure
+    from plotly.offline import get_plotlyjs  # plotly: only when a view is drawn
 
     fig, data = view_figure(scene)
     options = "".join(
@@ -107,20 +107,11 @@ def view_html(scene) -> str:
 def build_view(folder: str | Path, out: str | Path | None = None) -> Path:
     """Write the interactive view of a results folder to ``out`` (default
     ``folder/view.html``); return its path."""
-    from weldplace.report.html import CSS as PAGE_CSS
-    from weldplace.report.sources import scene_of
-
     folder = Path(folder)
     path = Path(out) if out is not None else folder / VIEW_FILE
     check_targets([path])
     scene = scene_of(folder)
-    title = html.escape(scene.title)
-    page = (
-        f'<!DOCTYPE html><html lang="en"><head><meta charset="utf-8"><title>{title}</title>'
-        f"<style>{PAGE_CSS}body{{max-width:1400px}}</style></head><body><h1>{title}</h1>"
-        f'<p class="note">weldplace {__version__}, from {html.escape(str(folder))}.</p>'
-        + view_html(scene)
-        + "</body></html>\n"
-    )
-    write_text_atomic(path, page)
+    note = f"From the results folder {folder.resolve().name}."
+    page_text = page(scene.title, view_html(scene), note, css="body{max-width:1400px}")
+    write_text_atomic(path, page_text)
     return path

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass
 
@@ -129,41 +128,6 @@ def optimize_placement(
     )
     elapsed = time.perf_counter() - t0
     return PlacementRun(res, problem.evaluate(res.x), elapsed, res.settings, problem.objective)
-
-
-#: keys every run record holds, with the types `malformed_fields` checks
-RECORD_KEYS = ("method", "seed", "placement", "S_P", "feasible", "history")
-
-
-def malformed_fields(rec: dict) -> list[str]:
-    """The fields of a run record (`PlacementRun.record`) that are missing or do not have
-    the type that studies and reports read: a damaged file, to be re-run or refused."""
-    missing = [k for k in RECORD_KEYS if k not in rec]
-    if missing:
-        return missing
-
-    def num(v) -> bool:
-        return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-
-    h = rec["history"]
-    checks = {
-        "method": isinstance(rec["method"], str),
-        "seed": isinstance(rec["seed"], int) and not isinstance(rec["seed"], bool),
-        "placement": isinstance(rec["placement"], list)
-        and len(rec["placement"]) == 6
-        and all(map(num, rec["placement"])),
-        "S_P": rec["S_P"] is None or num(rec["S_P"]),
-        "feasible": isinstance(rec["feasible"], bool),
-        "history": isinstance(h, dict)
-        and isinstance(h.get("nfev"), list)
-        and isinstance(h.get("S_P"), list)
-        and len(h["nfev"]) == len(h["S_P"])
-        and all(map(num, h["nfev"]))
-        and all(v is None or num(v) for v in h["S_P"]),
-        "nfev": isinstance(rec.get("nfev", 0), int) and not isinstance(rec.get("nfev"), bool),
-        "elapsed_s": num(rec.get("elapsed_s", 0.0)),
-    }
-    return [k for k, ok in checks.items() if not ok]
 
 
 def rebuild_x(record: dict) -> np.ndarray:

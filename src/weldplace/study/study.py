@@ -16,10 +16,8 @@ and a resume with different inputs is refused with the difference named.
 
 from __future__ import annotations
 
-import csv
 import hashlib
 import importlib.util
-import io
 import json
 import multiprocessing
 import os
@@ -36,18 +34,13 @@ import numpy as np
 
 from weldplace import __version__
 from weldplace.case.file import Case, write_case_folder
-from weldplace.cell.placement import VARIABLES
 from weldplace.errors import InputError, Interrupted, RunError, StudyError
 from weldplace.files import dump_json, load_json
 from weldplace.io import write_text_atomic
 from weldplace.objective.best_known import best_known_for
 from weldplace.objective.spec import ProblemSpec
-from weldplace.study.run import (
-    PAPER_BUDGET,
-    make_optimizer,
-    malformed_fields,
-    optimize_placement,
-)
+from weldplace.results import study as files
+from weldplace.study.run import PAPER_BUDGET, make_optimizer, optimize_placement
 from weldplace.study.stats import study_stats
 
 
@@ -129,7 +122,7 @@ def _stop(pool: ProcessPoolExecutor) -> None:
 
 
 def run_path(out: Path, method: str, k: int) -> Path:
-    return out / "runs" / f"{method}-{k:03d}.json"
+    return files.run_path(out, method, k)
 
 
 def run_study(
@@ -147,6 +140,7 @@ def run_study(
     with what the resume found (damaged runs re-run). Ctrl-C stops the workers at once,
     keeps every finished run and raises `Interrupted`.
     """
+    t0 = time.perf_counter()
     for m in plan.methods:
         make_optimizer(m, plan.settings.get(m))  # bad names and settings fail before work
     plan.problem.build()  # so do bad robot and seam files: before anything is written
@@ -157,10 +151,10 @@ def run_study(
         )
     out = Path(out)
     header = plan.header()
-    head_path = out / "study.json"
+    head_path = out / files.PLAN_FILE
     if head_path.exists():
         _check_same_study(head_path, header)
-    (out / "runs").mkdir(parents=True, exist_ok=True)
+    (out / files.RUNS_DIR).mkdir(parents=True, exist_ok=True)
     if not head_path.exists():
         write_text_atomic(head_path, dump_json({**header, "version": __version__}))
     if not (out / "case.toml").exists():  # the problem, self-contained (robot, seam copies)
@@ -172,7 +166,7 @@ def run_study(
     damaged = []
     pending = []
     for t in tasks:
-        state = _run_state(out, plan, t)
+        state = files.run_state(out, t[0], t[1], t[2])
         if state != "ok":
             pending.append(t)
         if state == "damaged":
@@ -184,8 +178,7 @@ def run_study(
 
     def finish(method, k, record):
         nonlocal done
-        record["run"] = k
-        write_text_atomic(run_path(out, method, k), dump_json(record, indent=None) + "\n")
+        files.write_run_file(out, method, k, record)
         done += 1
         if on_run is not None:
             on_run(done, len(tasks), record)
@@ -233,7 +226,7 @@ def run_study(
             "rerun the same command to resume it",
         ) from None
 
-    return write_results(plan, out, reference)
+    return write_results(plan, out, reference, time.perf_counter() - t0)
 
 
 def _check_same_study(head_path: Path, header: dict) -> None:
@@ -277,36 +270,15 @@ def _short(v) -> str:
     return text if len(text) <= 60 else text[:57] + "..."
 
 
-#: keys a finished run file must hold
-_RUN_KEYS = {"method", "seed", "placement", "S_P", "feasible", "nfev", "history", "elapsed_s"}
-
-
-def _run_state(out: Path, plan: StudyPlan, task: tuple) -> str:
-    """ "ok", "missing" or "damaged" (unreadable, truncated, or of another run)."""
-    path = run_path(out, task[0], task[1])
-    if not path.exists():
-        return "missing"
-    try:
-        rec = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return "damaged"
-    if not isinstance(rec, dict) or not _RUN_KEYS <= set(rec) or malformed_fields(rec):
-        return "damaged"
-    if rec["method"] != task[0] or rec["seed"] != task[2] or rec.get("run") != task[1]:
-        return "damaged"
-    return "ok"
-
-
 def load_runs(plan: StudyPlan, out: Path) -> dict[str, list[dict]]:
-    hint = "rerun the study command to re-run it"
-    return {
-        m: [load_json(run_path(out, m, k), StudyError, "run file", hint) for k in range(plan.runs)]
-        for m in plan.methods
-    }
+    return files.load_runs(out, plan.methods, plan.runs)
 
 
-def write_results(plan: StudyPlan, out: Path, reference: float | None = None) -> dict:
-    """stats.json, runs.csv and anytime.csv from the runs on disk."""
+def write_results(
+    plan: StudyPlan, out: Path, reference: float | None = None, wall_s: float | None = None
+) -> dict:
+    """stats.json, runs.csv and anytime.csv from the runs on disk; ``wall_s``: the time
+    this invocation took (resumed runs not counted), recorded as the statistics' own."""
     by_method = load_runs(plan, out)
     free = np.array(plan.problem.lower) < np.array(plan.problem.upper)
     source = "given"
@@ -314,35 +286,9 @@ def write_results(plan: StudyPlan, out: Path, reference: float | None = None) ->
         reference, source = best_known_for(plan.problem), "best known (docs/best-known.md)"
     stats = study_stats(by_method, free, plan.budget, reference, reference_source=source)
     stats["plan"] = plan.header()
-    stats["version"] = __version__
-    write_text_atomic(out / "stats.json", dump_json(stats) + "\n")
-
-    buf = io.StringIO()
-    w = csv.writer(buf)
-    w.writerow(["method", "run", "seed", "S_P", "feasible", "nfev", *VARIABLES, "elapsed_s"])
-    for m, recs in by_method.items():
-        for r in recs:
-            w.writerow(
-                [
-                    m,
-                    r["run"],
-                    r["seed"],
-                    "" if r["S_P"] is None else f"{r['S_P']:.6f}",
-                    int(r["feasible"]),
-                    r["nfev"],
-                    *(f"{v:.6f}" for v in r["placement"]),
-                    f"{r['elapsed_s']:.3f}",
-                ]
-            )
-    write_text_atomic(out / "runs.csv", buf.getvalue())
-
-    buf = io.StringIO()
-    w = csv.writer(buf)
-    w.writerow(["method", "nfev", "S_P_q25", "S_P_median", "S_P_q75"])
-    for m, curve in stats["anytime"].items():
-        for row in zip(curve["nfev"], curve["q25"], curve["median"], curve["q75"], strict=True):
-            w.writerow([m, row[0], *("" if v is None else f"{v:.6f}" for v in row[1:])])
-    write_text_atomic(out / "anytime.csv", buf.getvalue())
+    if wall_s is not None:
+        stats["wall_s"] = wall_s
+    files.write_study_files(out, stats, by_method)
     return stats
 
 
