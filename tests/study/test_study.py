@@ -53,13 +53,17 @@ def test_study_files_and_resume(tmp_path):
 
 
 def test_parallel_processes_give_the_same_runs(tmp_path):
+    """Runs in worker processes equal the serial ones: to 1e-9 relative, not bit for bit,
+    as any result of another process (its BLAS may run other threads or kernels: see
+    tests/optimize/seeded_cases.py); the evaluation counts exactly."""
     p = plan(methods=("pso",), runs=2)
     run_study(p, tmp_path / "serial", jobs=1)
     run_study(p, tmp_path / "parallel", jobs=2)
     for k in range(2):
         a = json.loads(run_path(tmp_path / "serial", "pso", k).read_text())
         b = json.loads(run_path(tmp_path / "parallel", "pso", k).read_text())
-        assert a["placement"] == b["placement"] and a["S_P"] == b["S_P"]
+        np.testing.assert_allclose(b["placement"], a["placement"], rtol=1e-9, atol=1e-12)
+        assert b["S_P"] == pytest.approx(a["S_P"], rel=1e-9) and b["nfev"] == a["nfev"]
 
 
 def test_dask_local_cluster(tmp_path):
