@@ -103,3 +103,30 @@ def test_bad_paper_urdf_names_the_urdf(tmp_path, old, new, where):
         run("robot", "import", str(bad), "--stiffness", K, "--out", str(out), "--json"), 2
     )
     assert where in msg and "r.toml" not in msg and not out.exists(), msg
+
+
+@pytest.mark.parametrize("how", ["same path", "relative", "dot-dot", "symlink", "hard link"])
+def test_out_onto_the_urdf_itself_is_refused(tmp_path, monkeypatch, how):
+    """``--out r.urdf`` on r.urdf replaced the URDF with TOML and exited 0."""
+    import os
+
+    urdf = tmp_path / "r.urdf"
+    urdf.write_text(Path(KUKA).read_text())
+    before = urdf.read_bytes()
+    (tmp_path / "sub").mkdir()
+    monkeypatch.chdir(tmp_path)
+    out = {
+        "same path": str(urdf),
+        "relative": "./r.urdf",
+        "dot-dot": "sub/../r.urdf",
+        "symlink": "link.toml",
+        "hard link": "hard.urdf",
+    }[how]
+    if how == "symlink":
+        os.symlink("r.urdf", "link.toml")
+    if how == "hard link":
+        os.link("r.urdf", "hard.urdf")
+    res = run("robot", "import", "r.urdf", "--stiffness", K, "--out", out, "--json")
+    msg = assert_clean_error(res, 2)
+    assert "--out" in msg and "is the URDF being imported" in msg
+    assert urdf.read_bytes() == before

@@ -312,3 +312,93 @@ def test_cycle_is_an_error_not_an_endless_walk(tmp_path):
     msg = res.stdout.strip()
     assert "closed loop: joints" in msg and "form a cycle" in msg, msg
     assert "'joint_1'" in msg and "tool0 → link_1" in msg and "'base_link'" in msg, msg
+
+
+def _side_branch(n: int, source=KUKA) -> str:
+    """The URDF with a chain of ``n`` more links on fixed joints hung on the base."""
+    extra, prev = [], "base_link"
+    for i in range(n):
+        extra.append(
+            f'<link name="x{i}"/><joint name="jx{i}" type="fixed"><parent link="{prev}"/>'
+            f'<child link="x{i}"/></joint>'
+        )
+        prev = f"x{i}"
+    text = source.read_text()
+    return text.replace("</robot>", "\n".join(extra) + "\n</robot>")
+
+
+@pytest.mark.parametrize("tool", [None, "tool0"])
+def test_import_passes_over_the_links_a_fixed_number_of_times(tmp_path, monkeypatch, tool):
+    """Linear in the links: the import walks the URDF's joint and link lists a number of
+    times that does not grow with their length (the leaf search went over every joint once
+    per link: 8,000 links 3.6 s, 60,000 past 90 s). Counted, not timed."""
+
+    class Counted(list):
+        passes = 0
+
+        def __iter__(self):
+            Counted.passes += 1
+            return super().__iter__()
+
+    load = yourdfpy.URDF.load
+
+    def counted_load(*args, **kw):
+        urdf = load(*args, **kw)
+        urdf.robot.joints, urdf.robot.links = Counted(urdf.robot.joints), Counted(urdf.robot.links)
+        return urdf
+
+    monkeypatch.setattr(yourdfpy.URDF, "load", counted_load)
+    passes = []
+    for n in (10, 1000):
+        path = tmp_path / f"branch{n}.urdf"
+        path.write_text(_side_branch(n))
+        Counted.passes = 0
+        r = urdf_robot(path, K, tool=tool)
+        passes.append(Counted.passes)
+        assert r.has_mdh
+    assert passes[0] == passes[1] < 40, passes
+
+
+def test_a_huge_comment_is_read_without_library_noise(tmp_path, capfd):
+    """A valid URDF with a 40 MB comment imports (lxml refuses comments over 10 MB, and
+    yourdfpy then logged "Comment too big" and read an emptied stream: "malformed URDF:
+    Invalid input object: NoneType"); nothing from the library reaches stderr."""
+    text = KUKA.read_text()
+    head, rest = text.split("\n", 1)
+    for where, doc in {
+        "before the root": f"{head}\n<!-- {'x' * 40_000_000} -->\n{rest}",
+        "inside it": text.replace("</robot>", f"<!-- {'x' * 40_000_000} --></robot>"),
+    }.items():
+        path = tmp_path / "commented.urdf"
+        path.write_text(doc)
+        r = urdf_robot(path, K)
+        np.testing.assert_allclose(r.a, urdf_robot(KUKA, K).a, err_msg=where)
+        out, err = capfd.readouterr()
+        assert out == "" and err == "", (where, err[:200])
+
+
+def test_huge_text_is_one_clear_line(tmp_path, capfd):
+    path = tmp_path / "blob.urdf"
+    blob = f"<blob>{'y' * 20_000_000}</blob></robot>"
+    path.write_text(KUKA.read_text().replace("</robot>", blob))
+    with pytest.raises(RobotFileError, match=r"blob.urdf: <blob>: text of 20.0 MB: not URDF data"):
+        urdf_robot(path, K)
+    assert capfd.readouterr().err == ""
+
+
+@pytest.mark.parametrize(
+    "limits, match",
+    [
+        ('lower="0.1" upper="0.1"', "must be below upper limit"),
+        ('lower="-100" upper="100"', "must lie within ±720°"),
+    ],
+)
+def test_what_the_robot_file_refuses_names_the_urdf_joint(tmp_path, limits, match):
+    """Limits the URDF allows but the robot file does not (equal, past ±720°) are blamed on
+    the URDF's joint, not on the robot file that was to be written."""
+    path = edited(tmp_path, 'lower="-2.2689280275926285" upper="0.3490658503988659"', limits)
+    with pytest.raises(RobotFileError) as err:
+        urdf_robot(path, K)
+    msg = str(err.value)
+    assert msg.startswith(f"{path}: joint 'joint_a2' (joint 2 of the chain): limits"), msg
+    assert match in msg and "<imported>" not in msg and ".toml" not in msg

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 from pathlib import Path
 
 import click
@@ -11,7 +12,7 @@ import numpy as np
 from weldplace import __version__
 from weldplace.cli.common import check_writable, emit_json, json_option
 from weldplace.io import write_text_atomic
-from weldplace.robot.model import STIFFNESS_RANGE, load_robot, parse_robot
+from weldplace.robot.model import STIFFNESS_RANGE, load_robot
 from weldplace.robot.writer import robot_toml
 
 
@@ -44,6 +45,16 @@ def _stiffness(text: str | None) -> np.ndarray | None:
             )
         out.append(v)
     return np.array(out)
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    """``a`` and ``b`` name one file (the same path, a symlink or a hard link to it)."""
+    try:
+        if a.exists() and b.exists():
+            return os.path.samefile(a, b)
+        return a.resolve() == b.resolve()
+    except OSError:
+        return False
 
 
 @robot.command("import", short_help="Convert a URDF to a weldplace robot file.")
@@ -89,6 +100,12 @@ def import_urdf(urdf_file, stiffness, from_robot, tool, name, out_file, as_json)
     """
     from weldplace.robot.urdf import urdf_robot
 
+    if _same_file(out_file, urdf_file):
+        raise click.BadParameter(
+            f"{out_file} is the URDF being imported ({urdf_file}): writing the robot file "
+            "there would replace it",
+            param_hint="--out",
+        )
     if (stiffness is None) == (from_robot is None):
         raise click.UsageError(
             "give the joint stiffness with --stiffness K1,…,K6 or --from-robot FILE "
@@ -106,8 +123,7 @@ def import_urdf(urdf_file, stiffness, from_robot, tool, name, out_file, as_json)
         "direction = -1 marks joints whose URDF axis turns opposite to the MDH z axis:\n"
         "exported joint angles are then the URDF's (controller's) angles."
     )
-    text = robot_toml(r, header)
-    parse_robot(text, source=str(out_file))  # what is written reads back
+    text = robot_toml(r, header)  # reads back: `urdf_robot` checked it, naming URDF joints
     write_text_atomic(out_file, text)
     doc = {
         "out": str(out_file),

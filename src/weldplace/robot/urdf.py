@@ -17,7 +17,9 @@ from __future__ import annotations
 
 import io
 import itertools
+import logging
 import math
+import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -27,13 +29,14 @@ from weldplace.errors import RobotFileError, UnsupportedRobotError
 from weldplace.files import read_text
 from weldplace.geometry import inv_pose
 from weldplace.robot.ik import _ALPHA_FAMILY, check_ik_family
-from weldplace.robot.model import Joint, Robot
+from weldplace.robot.model import Joint, Robot, parse_robot
 
 #: the ROS-Industrial tool frame, used when ``tool`` is not given
 TOOL_LINK = "tool0"
 _REVOLUTE = ("revolute", "continuous")
 _EPS = 1e-9  # [m] and [rad]: lines closer than this meet, axes this close are parallel
 _MAX_MASS = 1e6  # [kg]: a link heavier than this is a typo, not a robot
+_MAX_TEXT = 1_000_000  # [characters] of one text or attribute: lxml refuses 10 MB
 
 
 def load_urdf(path: str | Path):
@@ -49,13 +52,27 @@ def load_urdf(path: str | Path):
     if root.tag != "robot":
         raise RobotFileError(f"{path}: not a URDF: the root element is <{root.tag}>, not <robot>")
     _check_elements(root, path)
+    # yourdfpy reads the tree as parsed here: comments gone (lxml refuses one over 10 MB and
+    # yourdfpy then logs noise and reads an emptied stream), text too long for lxml refused
+    for el in root.iter():
+        for what, value in (("text", el.text), ("text", el.tail), *el.attrib.items()):
+            if value is not None and len(value) > _MAX_TEXT:
+                name = f" {el.get('name')!r}" if el.get("name") else ""
+                raise RobotFileError(
+                    f"{path}: <{el.tag}>{name}: {what} of {len(value) / 1e6:.1f} MB: not URDF data",
+                    "fix the URDF file",
+                )
+    quiet = logging.getLogger("yourdfpy")
+    level, quiet.level = quiet.level, logging.CRITICAL + 1  # errors come back as exceptions
     try:
         urdf = yourdfpy.URDF.load(
-            io.BytesIO(text.encode("utf-8")), build_scene_graph=False, load_meshes=False
+            io.BytesIO(ET.tostring(root)), build_scene_graph=False, load_meshes=False
         )
     except Exception as exc:  # yourdfpy raises many kinds on malformed files
         msg = " ".join(str(exc).split()) or type(exc).__name__
         raise RobotFileError(f"{path}: malformed URDF: {msg}", "fix the URDF file") from None
+    finally:
+        quiet.setLevel(level)
     links = {link.name for link in urdf.robot.links}
     parent_of = {}
     for j in urdf.robot.joints:
@@ -170,22 +187,31 @@ def _chain(urdf, path, tool: str | None):
     parent_of = {j.child: j for j in joints}
     links = [link.name for link in urdf.robot.links]
     root = next(name for name in links if name not in parent_of)
-    if tool is None:
-        leaves = [n for n in links if all(j.parent != n for j in joints)]
-        tool = TOOL_LINK if TOOL_LINK in links else (leaves[0] if len(leaves) == 1 else None)
-        if tool is None:
+    if tool is None and TOOL_LINK in parent_of:  # (the root is no tool: nothing to move)
+        tool = TOOL_LINK
+    elif tool is None:
+        parents = {j.parent for j in joints}  # a set: the leaf search stays linear
+        leaves = [n for n in links if n not in parents]
+        if len(leaves) != 1:
             raise RobotFileError(
                 f"{path}: no link {TOOL_LINK!r} and the tree has several ends "
-                f"({', '.join(leaves)}): which one is the tool?",
+                f"({_names(leaves)}): which one is the tool?",
                 "give --tool LINK",
             )
-    elif tool not in links:
-        raise RobotFileError(f"{path}: --tool {tool!r}: no such link (links: {', '.join(links)})")
+        tool = leaves[0]
+    elif tool not in parent_of and tool != root:
+        raise RobotFileError(f"{path}: --tool {tool!r}: no such link (links: {_names(links)})")
     chain, link = [], tool
-    while link != root:
+    while link != root:  # each step one joint nearer the root: linear
         chain.append(parent_of[link])
         link = parent_of[link].parent
     return root, tool, chain[::-1]
+
+
+def _names(names: list[str], most: int = 12) -> str:
+    """``names`` for a message, the first ``most`` of them and how many more."""
+    more = f", … ({len(names) - most} more)" if len(names) > most else ""
+    return ", ".join(names[:most]) + more
 
 
 def _zero_frames(urdf) -> tuple[dict, dict]:
@@ -422,7 +448,29 @@ def urdf_robot(
             f"(ortho-parallel arm, spherical wrist): {detail}",
             "weldplace solves IK analytically for that family only",
         )
+    _check_reads_back(best[1], path, names, tool)
     return best[1]
+
+
+def _check_reads_back(robot: Robot, path, names: list[str], tool: str) -> None:
+    """The robot file of ``robot`` must read back; what that file refuses (equal limits, a
+    limit or length out of range) is named by the URDF's joint or tool link, not by the robot
+    file that would have been written."""
+    from weldplace.robot.writer import robot_toml
+
+    source = "<imported>"
+    try:
+        parse_robot(robot_toml(robot), source=source)
+    except RobotFileError as exc:
+        msg = str(exc).removeprefix(f"{source}: ")
+        m = re.match(r"joint (\d)\.([^:]*): (.*)", msg, re.S)
+        if m is not None:
+            k = int(m[1])
+            where = f"joint {names[k - 1]!r} (joint {k} of the chain): {m[2]} (as imported)"
+            msg = f"{where}: {m[3]}"
+        elif msg.startswith("tool"):
+            msg = f"tool link {tool!r}: {msg}"
+        raise RobotFileError(f"{path}: {msg}", "fix the URDF file") from None
 
 
 def _bodies(urdf, root: str, moving: dict) -> dict:
