@@ -83,3 +83,16 @@ def test_bad_results_file(tmp_path, text, what):
     path.write_text(text)
     msg = assert_clean_error(run("vibration", "--demo", "--modes", str(path), "--json"), 2)
     assert what in msg and str(path) in msg
+
+
+def test_an_unweldable_result_names_the_file_not_an_option(tmp_path, modes_json, recording):
+    """A results file whose placement the robot cannot weld named ``--placement``, an
+    option ``vibration`` does not have: the message names the file's placement."""
+    doc = json.loads(modes_json.read_text())
+    del doc["f_min_hz"], doc["f_max_hz"]  # recomputed from placement and problem
+    doc["placement"] = [2.9, 0.0, 2.0, 0.0, 0.0, 0.0]
+    path = tmp_path / "result.json"
+    path.write_text(json.dumps(doc))
+    msg = assert_clean_error(run("vibration", *recording, "--modes", str(path), "--json"), 2)
+    assert f"{path}: placement: the robot reaches no seam point" in msg
+    assert "--placement" not in msg.split("—")[0]

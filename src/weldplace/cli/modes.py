@@ -22,7 +22,7 @@ from weldplace.cli.options import problem_options, spec_from_options
 from weldplace.files import dump_json
 from weldplace.io import write_csv_atomic, write_text_atomic
 from weldplace.modes.frequencies import HARMONICS, N_MODES, PAPER_RPM, RPM_RANGE
-from weldplace.modes.seam import modes_doc, seam_modes
+from weldplace.modes.seam import modes_doc, seam_modes, spindle_note
 
 #: default margin between every mode and every spindle harmonic [%]
 DEFAULT_MARGIN_PCT = 10.0
@@ -77,11 +77,13 @@ def modes(placement, rpm, margin_pct, rpm_range, out_dir, as_json, **case):
     with compile_notice():
         sm = seam_modes(problem, np.array(placement))
     doc = modes_doc(sm, rpm, margin_pct, tuple(rpm_range), HARMONICS)
+    note = spindle_note(problem.robot)
     doc = {
         "placement": list(placement),
         "robot": problem.robot.name,
         "seam": problem.seam.name,
         **doc,
+        "notes": [] if note is None else [note],
         "problem": spec.to_dict(),
         "inputs": spec.inputs(),
         "version": __version__,
@@ -146,6 +148,7 @@ def _table(doc: dict) -> str:
     )
     if "figures" in doc:
         lines.append("figures: " + ", ".join(doc["figures"]))
+    lines += [f"note: {n}" for n in doc["notes"]]
     return "\n".join(lines)
 
 

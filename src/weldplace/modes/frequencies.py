@@ -97,7 +97,3 @@ def safe_rpm_bands(
     if start < rpm_range[1]:
         bands.append([start, rpm_range[1]])
     return [[float(a), float(b)] for a, b in bands if b > a]
-
-
-def in_bands(rpm: float, bands: list[list[float]]) -> bool:
-    return any(lo <= rpm <= hi for lo, hi in bands)

@@ -10,7 +10,6 @@ from weldplace.errors import InputError
 from weldplace.modes.frequencies import (
     HARMONICS,
     RPM_RANGE,
-    in_bands,
     margin,
     moving_joints,
     natural_modes,
@@ -38,11 +37,12 @@ class SeamModes:
     configuration: str
 
 
-def seam_modes(problem: Problem, P) -> SeamModes:
+def seam_modes(problem: Problem, P, where: str = "--placement") -> SeamModes:
     """The lowest natural frequencies at each seam point of placement ``P (6,)``.
 
     Raises `RobotFileError` (naming the joint and field) if the robot file lacks inertial
-    data, `InputError` if no seam point is reachable.
+    data, `InputError` (naming ``where`` the placement came from, and why the points fail)
+    if the robot can weld no seam point.
     """
     link_inertials(problem.robot)
     P = np.asarray(P, dtype=float)
@@ -50,11 +50,35 @@ def seam_modes(problem: Problem, P) -> SeamModes:
     q = np.where(ev.point_ok[0][:, None], ev.q[0], np.nan)  # only points the robot can weld
     if not np.isfinite(q).all(axis=-1).any():
         raise InputError(
-            "--placement: the robot reaches no seam point in this placement (within its "
-            "limits): no modes",
+            f"{where}: {_why_no_point(problem, P, ev)}: no modes",
             "check it with 'weldplace evaluate --placement ...'",
         )
     return path_modes(problem, q, bool(ev.feasible[0]), CONFIGURATIONS[int(ev.configuration[0])])
+
+
+#: how `_why_no_point` counts the points of each failure reason of `point_failures`
+_FAILING = {"collision": "collide", "jump": "jump", "joint limit": "past a joint limit"}
+
+
+def _why_no_point(problem: Problem, P: np.ndarray, ev) -> str:
+    """Why no seam point of placement ``P`` can be welded, in words: out of reach, or how
+    many points collide (and with what), jump or pass a limit, the first such point named."""
+    from weldplace.objective.report import point_failures
+
+    failures = [f for f in point_failures(problem, P, ev) if f is not None]
+    other = [f for f in failures if f["reason"] in _FAILING]
+    if not other:
+        return "the robot reaches no seam point in this placement (within its limits)"
+    counts = {}
+    for f in failures:
+        word = _FAILING.get(f["reason"], "out of reach")
+        counts[word] = counts.get(word, 0) + 1
+    parts = ", ".join(f"{n} {word}" for word, n in counts.items())
+    first = other[0]
+    return (
+        f"no seam point can be welded in this placement: of {problem.seam.n} points {parts} "
+        f"(point {first['point']}: {first['text']})"
+    )
 
 
 def path_modes(problem: Problem, q: np.ndarray, feasible: bool, configuration: str) -> SeamModes:
@@ -66,6 +90,25 @@ def path_modes(problem: Problem, q: np.ndarray, feasible: bool, configuration: s
     s_mm = 1e3 * np.concatenate([[0.0], np.cumsum(seg)])
     return SeamModes(f=f, shapes=shapes, q=q, s_mm=s_mm, feasible=feasible,
                      configuration=configuration)  # fmt: skip
+
+
+#: [kg] link 6 lighter than this holds no FSW spindle (they weigh some 50–300 kg;
+#: fsw-heavy's estimate: flange 20 kg + spindle 180 kg)
+SPINDLE_MIN_KG = 50.0
+
+
+def spindle_note(robot) -> str | None:
+    """A note where link 6 is too light to hold an FSW spindle (a URDF's bare flange, as
+    `robot import` carries it over): the modes then come out too high. None otherwise."""
+    m = robot.joints[5].mass
+    if m is None or m >= SPINDLE_MIN_KG:
+        return None
+    return (
+        f"link 6 of robot {robot.name!r} carries {m:g} kg (the robot file's joint 6 mass): "
+        f"no FSW spindle in it? (they weigh some {SPINDLE_MIN_KG:g}–300 kg) — the modes are "
+        f"those of the bare arm; add the spindle's mass, com and inertia to joint 6 of "
+        f"{robot.source or 'the robot file'}"
+    )
 
 
 def modes_doc(
@@ -113,7 +156,8 @@ def modes_doc(
         "f_max_hz": np.nanmax(sm.f, axis=0).tolist(),
         "margin_pct_min": float(pct[worst]),
         "worst_point": worst + 1,
-        "rpm_safe": in_bands(rpm, bands),
+        #: the verdict at ``rpm`` itself: its smallest margin, wherever ``rpm_range`` lies
+        "rpm_safe": bool(pct[worst] >= margin_pct),
         "safe_rpm": bands,
         "points": points,
     }
@@ -144,7 +188,7 @@ def predicted_modes(path) -> dict:
             spec = ProblemSpec.from_dict(doc["problem"])
         except (KeyError, TypeError) as exc:
             raise InputError(f"{path}: problem: missing or damaged ({exc})") from None
-        sm = seam_modes(spec.build(), np.asarray(P, dtype=float))
+        sm = seam_modes(spec.build(), np.asarray(P, dtype=float), where=f"{path}: placement")
         f_min, f_max = np.nanmin(sm.f, axis=0).tolist(), np.nanmax(sm.f, axis=0).tolist()
     ok = (
         isinstance(f_min, list)

@@ -144,7 +144,8 @@ def _collision_item(problem: Problem, what: int, clearance: float) -> dict:
     link = "tool" if frame_name(frame) == "tool" else frame
     other = target_name(target, obstacle_names(problem.cell.obstacles))
     mm = 1e3 * float(clearance)
-    text = f"collision: {frame_name(frame)} with {other}, {mm:.1f} mm".replace("-", "−")
+    num = f"{mm:.1f}".replace("-", "−")  # typeset on the number: names stay verbatim
+    text = f"collision: {frame_name(frame)} with {other}, {num} mm"
     return {"reason": "collision", "link": link, "with": other, "clearance_mm": mm, "text": text}
 
 
