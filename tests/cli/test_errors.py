@@ -385,7 +385,7 @@ def test_silent_recording_gives_valid_json_with_the_reason(d):
     assert res.exit_code == 0, res.output
     doc = json.loads(res.stdout)
     assert doc["changes"]["b_vs_a"] == [None, None, None]
-    assert "not finite" in doc["changes"]["b_vs_a_note"]
+    assert "RMS is zero on x, y, z" in doc["changes"]["b_vs_a_note"]
     assert "Warning" not in res.stderr
 
 

@@ -145,3 +145,33 @@ def test_cli_bad_input(args, message):
     res = CliRunner().invoke(cli, ["vibration", *args, "--json"])
     assert_clean_error(res, 2)
     assert message in res.stderr
+
+
+def test_an_all_zero_idle_window_says_so(tmp_path):
+    """An all-zero recording (a sensor unplugged) printed ``weld_vs_idle +nan% +nan% +nan%``:
+    the text says n/a and why, the JSON has null with a note beside it."""
+    t = np.arange(0, 4.0, 1 / 2000)
+    write_csv(tmp_path / "zero.csv", t, np.zeros((len(t), 3)))
+    args = ["vibration", str(tmp_path / "zero.csv"), "--window", "idle", "0", "1.5"]
+    args += ["--window", "weld", "2", "3.5"]
+    res = CliRunner().invoke(cli, args)
+    assert res.exit_code == 0, res.output
+    assert "nan" not in res.stdout.lower()
+    line = next(ln for ln in res.stdout.splitlines() if ln.startswith("weld_vs_idle"))
+    assert line.split()[1:] == ["n/a"] * 3
+    assert "note: window 'idle': the RMS is zero on x, y, z (a sensor unplugged" in res.stdout
+    doc = json.loads(CliRunner().invoke(cli, [*args, "--json"]).stdout)
+    assert doc["changes"]["weld_vs_idle"] == [None, None, None]
+    assert "RMS is zero on x, y, z" in doc["changes"]["weld_vs_idle_note"]
+
+
+def test_a_silent_axis_alone_is_null_the_others_are_numbers():
+    from weldplace.vibration.analysis import WindowResult, percent_change, silent_note
+
+    assert percent_change(np.array([1.2, 1.0, 0.5]), np.array([1.0, 0.0, 0.5])) == [
+        pytest.approx(20.0),
+        None,
+        0.0,
+    ]
+    ref = WindowResult("idle", 0.0, 1.0, np.array([1.0, 0.0, 0.5]), None)
+    assert "zero on y " in silent_note(ref)

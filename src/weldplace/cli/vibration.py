@@ -211,8 +211,12 @@ def _table(doc: dict) -> str:
         lines.append(
             f"{name:<10}{w['start']:>8.2f}–{w['end']:<7.2f}{r[0]:>9.3f}{r[1]:>9.3f}{r[2]:>9.3f}"
         )
-    for key, ch in doc["changes"].items():
-        lines.append(f"{key:<26}{ch[0]:>+8.1f}%{ch[1]:>+8.1f}%{ch[2]:>+8.1f}%")
+    changes = doc["changes"]
+    for key, ch in changes.items():
+        if not key.endswith("_note"):
+            cells = "".join("     n/a " if v is None else f"{v:>+8.1f}%" for v in ch)
+            lines.append(f"{key:<26}{cells}")
+    lines += sorted({f"note: {v}" for k, v in changes.items() if k.endswith("_note")})
     for name, w in doc["windows"].items():
         if w["fundamental_hz"]:
             lines.append(f"\n{name}: spindle fundamental {w['fundamental_hz']:.2f} Hz")

@@ -146,9 +146,26 @@ def analyse_window(
     return res
 
 
-def percent_change(new: np.ndarray, ref: np.ndarray) -> list[float]:
-    with np.errstate(divide="ignore", invalid="ignore"):  # a silent reference: NaN, said in JSON
-        return [float(v) for v in 100.0 * (np.asarray(new) / np.asarray(ref) - 1.0)]
+def percent_change(new: np.ndarray, ref: np.ndarray) -> list[float | None]:
+    """% change of ``new`` against ``ref`` per axis; None where ``ref`` is zero (a silent
+    reference: no change can be said; `analyse` notes why)."""
+    return [
+        None if r == 0.0 else float(100.0 * (n / r - 1.0)) for n, r in zip(new, ref, strict=True)
+    ]
+
+
+AXES = ("x", "y", "z")
+
+
+def silent_note(ref: WindowResult) -> str | None:
+    """A note where the reference window's RMS is zero on an axis, else None."""
+    zero = [a for a, r in zip(AXES, ref.rms, strict=True) if r == 0.0]
+    if not zero:
+        return None
+    return (
+        f"window {ref.name!r}: the RMS is zero on {', '.join(zero)} (a sensor unplugged or "
+        f"a silent channel?): no % change against it"
+    )
 
 
 def suggest_windows(rec: Recording, length: float = DEFAULT_WINDOW_S) -> dict[str, tuple]:
@@ -226,12 +243,17 @@ def analyse(
     rpm: float | None = None,
     **kw,
 ) -> dict:
-    """Every window, plus the % change of RMS of each window against the first."""
+    """Every window, plus the % change of RMS of each window against the first (None on an
+    axis where the first is silent, with the reason in ``changes["<key>_note"]``)."""
     check_settings(rec.fs, rpm, kw.get("lowpass_hz"), kw.get("spindle_band"))
     if not windows:
         windows = suggest_windows(rec)
     results = {name: analyse_window(rec, name, s, e, rpm, **kw) for name, (s, e) in windows.items()}
     names = list(results)
     ref = results[names[0]]
-    changes = {f"{n}_vs_{ref.name}": percent_change(results[n].rms, ref.rms) for n in names[1:]}
+    changes, note = {}, silent_note(ref)
+    for n in names[1:]:
+        changes[f"{n}_vs_{ref.name}"] = percent_change(results[n].rms, ref.rms)
+        if note is not None:  # beside the nulls, as `files.json_safe` notes a non-finite value
+            changes[f"{n}_vs_{ref.name}_note"] = note
     return {"fs": rec.fs, "windows": results, "changes": changes}
