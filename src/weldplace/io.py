@@ -11,6 +11,7 @@ import os
 import shutil
 import tempfile
 from collections.abc import Callable, Iterable
+from contextlib import contextmanager
 from pathlib import Path
 
 from weldplace.files import file_mode
@@ -29,55 +30,56 @@ def check_targets(paths: Iterable, dirs: Iterable = ()) -> None:
             raise InputError(f"{p}: is a folder, not a file", "move it away and try again")
 
 
-def _replace(tmp: str, path: Path) -> None:
-    """`os.replace` whose error names the target, not the temporary file."""
+@contextmanager
+def _temporary(path: Path):
+    """A temporary file beside ``path`` (yields its descriptor and name), removed on any
+    failure. An `OSError` on the way (no space, no permission, the rename) names ``path``,
+    the file the user asked for, not the temporary file nor none at all."""
     try:
-        os.replace(tmp, path)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    except OSError as exc:  # it names the temporary file it tried
+        raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from None
+    try:
+        yield fd, tmp
     except OSError as exc:
-        raise OSError(exc.errno, exc.strerror, str(path)) from None
+        Path(tmp).unlink(missing_ok=True)
+        if exc.filename in (None, tmp) and exc.filename2 in (None, tmp, str(path)):
+            raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from None
+        raise  # about another file (a source being read): its own name
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
 
 
 def write_atomic(path: str | Path, write: Callable) -> None:
     """Call ``write(fh)`` on a temporary file beside ``path``, then rename it into place."""
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
+    with _temporary(path) as (fd, tmp):
         with os.fdopen(fd, "w", newline="", encoding="utf-8") as fh:
             write(fh)
         os.chmod(tmp, file_mode())  # mkstemp makes 0600; colleagues share results folders
-        _replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+        os.replace(tmp, path)
 
 
 def write_bytes_atomic(path: str | Path, write: Callable) -> None:
     """Call ``write(fh)`` on a binary temporary file beside ``path``, then rename it into
     place (figures)."""
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
+    with _temporary(path) as (fd, tmp):
         with os.fdopen(fd, "wb") as fh:
             write(fh)
         os.chmod(tmp, file_mode())
-        _replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+        os.replace(tmp, path)
 
 
 def copy_file_atomic(src: str | Path, dst: str | Path) -> None:
     """Copy ``src`` byte for byte to ``dst`` (a temporary file renamed into place)."""
     dst = Path(dst)
-    fd, tmp = tempfile.mkstemp(dir=dst.parent, prefix=f".{dst.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
+    with _temporary(dst) as (fd, tmp):
+        os.close(fd)
         shutil.copyfile(src, tmp)
         os.chmod(tmp, file_mode())
-        _replace(tmp, dst)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+        os.replace(tmp, dst)
 
 
 def write_text_atomic(path: str | Path, text: str) -> None:

@@ -34,3 +34,24 @@ def test_paper_bounds_fix_y():
 def test_bad_bounds(lo, hi, message):
     with pytest.raises(InputError, match=message):
         Bounds(lo, hi)
+
+
+@pytest.mark.parametrize(
+    "value, unit, text",
+    [
+        (1.783e-11, "m", "0"),  # a placement at the floor printed "z = 1.783e-11 m"
+        (-1e-12, "m", "0"),  # never "-0"
+        (-0.0, "°", "0"),
+        (4e-5, "m", "0"),  # below 0.1 mm
+        (6e-5, "m", "0.0001"),
+        (1.6641753802089314, "m", "1.664"),
+        (0.5503855183507103, "m", "0.5504"),
+        (-29.649920890282623, "°", "-29.65"),
+        (-0.004, "°", "0"),
+        (179.996, "°", "180"),
+    ],
+)
+def test_placement_values_are_shown_to_their_precision(value, unit, text):
+    from weldplace.cell.placement import shown
+
+    assert shown(value, unit) == text

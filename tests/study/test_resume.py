@@ -159,3 +159,30 @@ def test_workers_exit_when_the_parent_is_killed(tmp_path):
     proc.kill()
     proc.wait()
     _wait(lambda: not any(_running(k) for k in kids), timeout=10.0)
+
+
+def test_resume_diff_shows_where_obstacle_lists_differ(tmp_path):
+    """A resume into a study with other obstacles cut both lists at 57 characters, so both
+    sides of the diff read the same; it names the obstacle and field that differ."""
+    from weldplace.cell.obstacles import Box
+
+    boxes = [Box(f"column-{k}", (0.4, 0.4, 2.5), (1.5, 1.5 + k, 1.25), 15.0) for k in range(3)]
+    moved = [*boxes[:2], Box("column-2", (0.4, 0.4, 2.5), (1.5, 3.6, 1.25), 15.0)]
+    run_study(plan(spec=ProblemSpec(spacing_mm=40.0, obstacles=tuple(boxes)), runs=1), tmp_path)
+    other = plan(spec=ProblemSpec(spacing_mm=40.0, obstacles=tuple(moved)), runs=1)
+    with pytest.raises(InputError) as err:
+        run_study(other, tmp_path)
+    msg = str(err.value)
+    assert "problem.obstacles[2].centre[1]: 3.5 → 3.6" in msg, msg
+    fewer = plan(spec=ProblemSpec(spacing_mm=40.0, obstacles=tuple(boxes[:2])), runs=1)
+    with pytest.raises(InputError, match=r"obstacles: 3 → 2 items \(dropped from \[2\]"):
+        run_study(fewer, tmp_path)
+
+
+def test_long_values_are_cut_where_they_differ():
+    from weldplace.study.study import _differences
+
+    a, b = "x" * 100 + "A" + "y" * 50, "x" * 100 + "B" + "y" * 50
+    (line,) = _differences({"k": a}, {"k": b})
+    old, new = line.removeprefix("k: ").split(" → ")
+    assert old != new and "A" in old and "B" in new

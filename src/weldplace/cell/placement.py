@@ -15,6 +15,14 @@ UNITS = ("m", "m", "m", "°", "°", "°")
 #: Largest |value| of each placement variable (m, m, m, °, °, °): beyond, a unit mistake
 #: and an overflow of the cell intrusion.
 LIMITS = (1e3, 1e3, 1e3, 1e4, 1e4, 1e4)
+#: decimals a placement value is shown to, by unit: 0.1 mm, 0.01°
+SHOWN_DECIMALS = {"m": 4, "°": 2}
+
+
+def shown(value: float, unit: str) -> str:
+    """A placement value as text: 4 significant digits, no finer than `SHOWN_DECIMALS`
+    (a z of 1.783e-11 m at the floor shows as 0, never as -0)."""
+    return f"{round(float(value), SHOWN_DECIMALS[unit]) + 0.0:.4g}"
 
 
 #: Narrowest search range of a variable (m or °): below it, fix the variable.

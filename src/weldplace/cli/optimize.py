@@ -10,7 +10,7 @@ import numpy as np
 
 from weldplace import __version__
 from weldplace.case.file import Case, write_case_folder
-from weldplace.cell.placement import UNITS, VARIABLES, placement_pose
+from weldplace.cell.placement import UNITS, VARIABLES, placement_pose, shown
 from weldplace.cli.common import (
     POSITIVE,
     SEED,
@@ -240,7 +240,9 @@ def optimize(
     )
     click.echo(
         "placement  "
-        + ", ".join(f"{v} = {val:.4g} {u}" for v, val, u in zip(VARIABLES, x, UNITS, strict=True))
+        + ", ".join(
+            f"{v} = {shown(val, u)} {u}" for v, val, u in zip(VARIABLES, x, UNITS, strict=True)
+        )
     )
     if record["feasible"]:
         click.echo(

@@ -11,6 +11,7 @@ import click
 import numpy as np
 
 from weldplace import __version__
+from weldplace.cell.placement import shown
 from weldplace.cli.common import (
     FINITE,
     SEED,
@@ -250,8 +251,9 @@ def positioner(
         emit_json(doc)
         return
     click.echo(
-        f"positioner {pos.name}, base x = {static.base[0]:.4g} m, y = {static.base[1]:.4g} m, "
-        f"z = {static.base[2]:.4g} m, A = {static.base[3]:.4g}°"
+        f"positioner {pos.name}, base x = {shown(static.base[0], 'm')} m, "
+        f"y = {shown(static.base[1], 'm')} m, z = {shown(static.base[2], 'm')} m, "
+        f"A = {shown(static.base[3], '°')}°"
         + (" (given)" if base is not None else " (searched with the static baseline)")
     )
     click.echo(f"robot      {problem.robot.name}, {weld_problem.configuration}")

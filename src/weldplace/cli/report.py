@@ -119,9 +119,19 @@ def landscape(vars_, base, ranges, grid, out_dir, as_json, **case):
     from weldplace.objective.landscape import landscape as compute
     from weldplace.plots.landscape import feasibility_figure, landscape_figure
 
-    problem = spec_from_options(case).build()
-    rng = {v: (lo, hi) for v, lo, hi in ranges}
     vx, vy = vars_
+    rng = {}
+    for v, lo, hi in ranges:
+        if v not in vars_:
+            raise click.BadParameter(
+                f"{v} is not a variable of the slice ({vx}, {vy}): give --range {vx} LO HI "
+                f"or --range {vy} LO HI, or --vars with {v}",
+                param_hint="--range",
+            )
+        if v in rng:
+            raise click.BadParameter(f"{v} given twice", param_hint="--range")
+        rng[v] = (lo, hi)
+    problem = spec_from_options(case).build()
     show = sys.stderr.isatty() and not as_json
     bar = click.progressbar(length=grid, label="landscape", file=sys.stderr) if show else None
 

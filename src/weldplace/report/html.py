@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from weldplace import __version__
-from weldplace.cell.placement import UNITS, VARIABLES, placement_pose
+from weldplace.cell.placement import UNITS, VARIABLES, placement_pose, shown
 from weldplace.errors import InputError
 from weldplace.io import check_targets, write_bytes_atomic, write_text_atomic
 from weldplace.objective.report import (
@@ -138,7 +138,8 @@ def _placement_section(problem, record: dict, heading: str, img) -> str:
     parts = [f"<h2>{html.escape(heading)}</h2>"]
     parts.append(
         _table(
-            ["", *VARIABLES], [["P_w", *(f"{v:.4g} {u}" for v, u in zip(P, UNITS, strict=True))]]
+            ["", *VARIABLES],
+            [["P_w", *(f"{shown(v, u)} {u}" for v, u in zip(P, UNITS, strict=True))]],
         )
     )
     parts.append(

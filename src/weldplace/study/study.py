@@ -251,7 +251,8 @@ def _check_same_study(head_path: Path, header: dict) -> None:
         return
     diff = _differences(old, header)
     raise InputError(
-        f"{head_path.parent} holds a different study: {'; '.join(diff[:4]) or 'other inputs'}",
+        f"{head_path.parent} holds a different study: {'; '.join(diff[:4]) or 'other inputs'}"
+        + (f"; and {len(diff) - 4} more" if len(diff) > 4 else ""),
         "choose another --out, rerun with the study's own inputs, or remove the folder",
     )
 
@@ -267,14 +268,41 @@ def _differences(old, new, where: str = "") -> list[str]:
                 continue
             out += _differences(old.get(k), new.get(k), f"{where}.{k}" if where else str(k))
         return out
+    if isinstance(old, list) and isinstance(new, list):
+        if len(old) == len(new):  # item by item: the difference named by its index
+            out = []
+            for i, (a, b) in enumerate(zip(old, new, strict=True)):
+                out += _differences(a, b, f"{where}[{i}]")
+            return out
+        if old == new[: len(old)] or new == old[: len(new)]:
+            longer, first = (new, "added") if len(new) > len(old) else (old, "dropped")
+            k = min(len(old), len(new))
+            return [f"{where}: {len(old)} → {len(new)} items ({first} from [{k}]: "
+                    f"{_short(longer[k])})"]  # fmt: skip
     if old == new:
         return []
-    return [f"{where}: {_short(old)} → {_short(new)}"]
+    a, b = _short_pair(json.dumps(old), json.dumps(new))
+    return [f"{where}: {a} → {b}"]
 
 
-def _short(v) -> str:
+def _short(v, width: int = 60) -> str:
     text = json.dumps(v)
-    return text if len(text) <= 60 else text[:57] + "..."
+    return text if len(text) <= width else text[: width - 3] + "..."
+
+
+def _short_pair(a: str, b: str, width: int = 60) -> tuple[str, str]:
+    """Two different JSON texts cut to ``width`` around where they first differ (cutting
+    both at their start could leave two equal-looking texts)."""
+    if len(a) <= width and len(b) <= width:
+        return a, b
+    k = next((i for i, (x, y) in enumerate(zip(a, b, strict=False)) if x != y), min(len(a), len(b)))
+    start = max(0, k - 20)
+
+    def cut(t: str) -> str:
+        piece = t[start : start + width - 6]
+        return ("..." if start else "") + piece + ("..." if start + width - 6 < len(t) else "")
+
+    return cut(a), cut(b)
 
 
 #: keys a finished run file must hold
