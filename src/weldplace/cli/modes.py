@@ -19,7 +19,7 @@ from weldplace.cli.common import (
 from weldplace.cli.options import case_command
 from weldplace.files import dump_json
 from weldplace.io import write_csv_atomic, write_text_atomic
-from weldplace.objective.modes import modes_doc, seam_modes
+from weldplace.objective.modes import modes_doc, seam_modes, spindle_note
 from weldplace.robot.modes import HARMONICS, N_MODES, RPM_RANGE
 
 #: default margin between every mode and every spindle harmonic [%]
@@ -68,11 +68,13 @@ def modes(placement, rpm, margin_pct, rpm_range, out_dir, as_json, spec):
     with compile_notice():
         sm = seam_modes(problem, np.array(placement))
     doc = modes_doc(sm, rpm, margin_pct, tuple(rpm_range), HARMONICS)
+    note = spindle_note(problem.robot)
     doc = {
         "placement": list(placement),
         "robot": problem.robot.name,
         "seam": problem.seam.name,
         **doc,
+        "notes": [] if note is None else [note],
         "problem": spec.to_dict(),
         "inputs": spec.inputs(),
         "version": __version__,
@@ -137,6 +139,7 @@ def _table(doc: dict) -> str:
     )
     if "figures" in doc:
         lines.append("figures: " + ", ".join(doc["figures"]))
+    lines += [f"note: {n}" for n in doc["notes"]]
     return "\n".join(lines)
 
 

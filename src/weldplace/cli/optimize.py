@@ -7,7 +7,7 @@ import sys
 import click
 
 from weldplace.case.file import Case
-from weldplace.cell.placement import UNITS, VARIABLES
+from weldplace.cell.placement import UNITS, VARIABLES, shown
 from weldplace.cli.common import (
     compile_notice,
     emit_json,
@@ -143,7 +143,9 @@ def optimize(
     )
     click.echo(
         "placement  "
-        + ", ".join(f"{v} = {val:.4g} {u}" for v, val, u in zip(VARIABLES, x, UNITS, strict=True))
+        + ", ".join(
+            f"{v} = {shown(val, u)} {u}" for v, val, u in zip(VARIABLES, x, UNITS, strict=True)
+        )
     )
     if record["feasible"]:
         click.echo(

@@ -10,6 +10,7 @@ from dataclasses import replace
 import click
 import numpy as np
 
+from weldplace.cell.placement import shown
 from weldplace.cli.common import (
     FINITE,
     Finite,
@@ -183,8 +184,9 @@ def positioner(
         emit_json(printed(doc, out_dir))
         return
     click.echo(
-        f"positioner {pos.name}, base x = {static.base[0]:.4g} m, y = {static.base[1]:.4g} m, "
-        f"z = {static.base[2]:.4g} m, A = {static.base[3]:.4g}°"
+        f"positioner {pos.name}, base x = {shown(static.base[0], 'm')} m, "
+        f"y = {shown(static.base[1], 'm')} m, z = {shown(static.base[2], 'm')} m, "
+        f"A = {shown(static.base[3], '°')}°"
         + (" (given)" if base is not None else " (searched with the static baseline)")
     )
     click.echo(f"robot      {problem.robot.name}, {weld_problem.configuration}")

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from weldplace import results
-from weldplace.cell.placement import UNITS, VARIABLES, placement_pose
+from weldplace.cell.placement import UNITS, VARIABLES, placement_pose, shown
 from weldplace.io import check_targets, write_text_atomic
 from weldplace.objective.modes import seam_modes
 from weldplace.objective.report import (
@@ -76,7 +76,10 @@ def _placement_section(problem, record: dict, heading: str, img) -> str:
     T = placement_pose(P)
     parts = [f"<h2>{html.escape(heading)}</h2>"]
     parts.append(
-        table(["", *VARIABLES], [["P_w", *(f"{v:.4g} {u}" for v, u in zip(P, UNITS, strict=True))]])
+        table(
+            ["", *VARIABLES],
+            [["P_w", *(f"{shown(v, u)} {u}" for v, u in zip(P, UNITS, strict=True))]],
+        )
     )
     parts.append(
         '<p class="note">T_w = Trans(x, y, z) · Rz(A) · Ry(B) · Rx(C); the workpiece '

@@ -27,7 +27,6 @@ from weldplace.positioner.model import Positioner
 from weldplace.results.common import build_problem, case_fields, record_spec
 from weldplace.robot.controller import convention_doc, model_angles
 from weldplace.robot.ik import CONFIGURATIONS
-from weldplace.robot.kinematics import fkine_all
 from weldplace.stability.indices import pose_indices
 
 RESULT_FILE = "positioner.json"
@@ -220,7 +219,7 @@ def read_positioner(folder: Path) -> PositionerFolder:
             raise StudyError(f"{points}: {exc}", HINT) from None
     q = model_angles(problem.robot, shown)
     T_w = placement_pose(P)
-    tcp = fkine_all(problem.robot, q)[:, 6, :3, 3]
+    tcp = problem.robot.fkine_all(q)[:, 6, :3, 3]
     placed = np.einsum("nij,nj->ni", T_w[:, :3, :3], problem.seam.points) + T_w[:, :3, 3]
     off = np.linalg.norm(tcp - placed, axis=1)
     if off.max() > TCP_TOL:  # the joints must put the tool on the placed seam point
