@@ -108,6 +108,63 @@ def obstacle_names(obstacles) -> list[str]:
     ]
 
 
+#: slack [m] added to every reach in `reachable_obstacles`: rounding never culls a touch
+CULL_SLACK = 1e-3
+
+
+def bounding_box(o) -> tuple[np.ndarray, np.ndarray]:
+    """``(lo, hi)`` (3,) [m]: the axis-aligned box in the base frame around obstacle ``o``."""
+    if isinstance(o, Box):
+        c, s = abs(math.cos(math.radians(o.yaw))), abs(math.sin(math.radians(o.yaw)))
+        hx, hy, hz = (0.5 * v for v in o.size)
+        h = np.array([c * hx + s * hy, s * hx + c * hy, hz])
+        return np.array(o.centre) - h, np.array(o.centre) + h
+    lo = np.array([o.centre[0] - o.radius, o.centre[1] - o.radius, o.base_z])
+    return lo, lo + np.array([2 * o.radius, 2 * o.radius, o.height])
+
+
+def _box_gap(alo, ahi, blo, bhi) -> float:
+    """Distance [m] between two axis-aligned boxes (0 where they overlap)."""
+    return float(np.linalg.norm(np.maximum(0.0, np.maximum(alo - bhi, blo - ahi))))
+
+
+def capsule_reach(base, origins, tool, caps) -> float:
+    """Radius [m] about the base frame's origin that holds every capsule ``caps (k, 8)``
+    (`cell.collision`) at any joint angles: the frames' origins move at most the lengths
+    of the joint origins' translations (``T_j = T_{j-1} · origins[j] · Rz(q_j)``; ``base``
+    is MDH frame 0, ``tool`` the TCP in frame 6), a capsule's points at most their own
+    length from their frame's origin. −inf without capsules."""
+    t = [float(np.linalg.norm(base[:3, 3]))]
+    for j in range(6):
+        t.append(t[-1] + float(np.linalg.norm(origins[j][:3, 3])))
+    t.append(t[6] + float(np.linalg.norm(tool[:3, 3])))  # frame 7: the TCP
+    reach = -math.inf
+    for cap in np.asarray(caps, dtype=float).reshape(-1, 8):
+        ends = max(np.linalg.norm(cap[1:4]), np.linalg.norm(cap[4:7]))
+        reach = max(reach, t[int(cap[0])] + float(ends) + float(cap[7]))
+    return reach
+
+
+def reachable_obstacles(obstacles, reach: float, lo, hi, radius: float) -> tuple:
+    """The obstacles that may count in the cell check (`obstacle_intrusions`,
+    `collision.point_clearance`), in their order; the others are out of reach for every
+    placement whose translation lies in ``lo``, ``hi`` (3,) [m].
+
+    ``reach`` [m]: radius about the base origin that holds the arm and tool capsules plus
+    the collision margin (−inf: no capsules checked); ``radius`` [m]: the farthest
+    fixture corner or seam point from the workpiece origin, so that fixture and seam lie
+    within that distance of the placement's translation whatever its angles. Conservative:
+    the obstacles' bounding boxes stand for them and `CULL_SLACK` is added."""
+    lo, hi, zero = np.asarray(lo, float), np.asarray(hi, float), np.zeros(3)
+    keep = []
+    for o in obstacles:
+        olo, ohi = bounding_box(o)
+        near_arm = _box_gap(olo, ohi, zero, zero) <= reach + CULL_SLACK
+        if near_arm or _box_gap(olo, ohi, lo, hi) <= radius + CULL_SLACK:
+            keep.append(o)
+    return tuple(keep)
+
+
 def obstacle_to_dict(o) -> dict:
     if isinstance(o, Box):
         return {

@@ -88,6 +88,7 @@ def evaluate(placement, points_file, as_json, **case):
         "cell": spec.cell,
         "angle_convention": convention_doc(problem.robot),
         "points_file": None if points_file is None else str(points_file),
+        **problem.collision_record(),  # issue #22: say when a check is off
     }
     if as_json:
         emit_json(doc)
@@ -120,5 +121,7 @@ def evaluate(placement, points_file, as_json, **case):
                 f"  cell intrusion of fixture or seam (floor, robot keep-out, obstacles): "
                 f"{1e3 * doc['cell_violation']:.1f} mm"
             )
+    if problem.collision_note:
+        click.echo(f"collision  not checked: {problem.collision_note}")
     if points_file is not None:
         click.echo(f"per-point table: {points_file}")

@@ -20,6 +20,7 @@ from weldplace.cli.common import (
     json_option,
     out_option,
 )
+from weldplace.cli.cost import announce_cost, yes_option
 from weldplace.cli.options import case_from_context, problem_options, spec_from_options
 from weldplace.files import dump_json
 from weldplace.io import write_csv_atomic, write_text_atomic
@@ -28,7 +29,11 @@ from weldplace.objective.report import POINT_COLUMNS, point_rows
 from weldplace.optimize import METHODS
 from weldplace.optimize.settings import coerce
 from weldplace.robot.controller import convention_doc
+from weldplace.study.cost import duration, estimate_run
 from weldplace.study.run import DEFAULT_METHOD, PAPER_BUDGET, make_optimizer, optimize_placement
+
+#: keys of the JSON that result.json carries too (issues #28, #22)
+COST_KEYS = ("estimated_s", "collision_checked", "collision_checked_note")
 
 
 def parse_settings(items: tuple[str, ...]) -> dict[str, str]:
@@ -121,6 +126,7 @@ budget_option = click.option(
     help="Spindle speed [rpm] for --min-frequency-margin.",
 )
 @out_option("Write result.json (placement, settings, seed, version) and points.csv.")
+@yes_option
 @json_option
 def optimize(
     method,
@@ -133,6 +139,7 @@ def optimize(
     min_frequency_margin,
     rpm,
     out_dir,
+    long_ok,
     as_json,
     **case,
 ):
@@ -159,10 +166,11 @@ def optimize(
         problem.evaluate(problem.bounds.lo)
     if budget is None:
         budget = make_optimizer(method, opts).default_budget
+    cost = estimate_run(problem, method, budget, opts)  # issue #28: say what it will cost
+    announce_cost(cost, "--budget, --spacing", long_ok)
     if show:
-        with click.progressbar(
-            length=budget, label=f"{method}, seed {seed}", file=sys.stderr, show_eta=True
-        ) as bar:
+        label = f"{method}, seed {seed}, estimated {duration(cost.seconds)}"
+        with click.progressbar(length=budget, label=label, file=sys.stderr, show_eta=True) as bar:
             state = {"done": 0}
 
             def progress(nfev, _best):
@@ -186,6 +194,8 @@ def optimize(
         "configuration": record["configuration"],
         "agreement": record["agreement"],
         "elapsed_s": record["elapsed_s"],
+        "estimated_s": cost.seconds,
+        **problem.collision_record(),  # issue #22: say when a check is off
     }
     if min_frequency_margin is not None:
         doc["min_frequency_margin_pct"], doc["rpm"] = min_frequency_margin, rpm
@@ -200,6 +210,7 @@ def optimize(
         out_dir.mkdir(parents=True, exist_ok=True)
         full = {
             **record,
+            **{k: doc[k] for k in COST_KEYS if k in doc},
             "budget": budget,
             "problem": spec.to_dict(),
             "inputs": spec.inputs(),
@@ -257,6 +268,8 @@ def optimize(
             f"({record['ik_violations']} seam points fail, cell intrusion "
             f"{1e3 * record['cell_violation']:.0f} mm)"
         )
+    if problem.collision_note:
+        click.echo(f"collision  not checked: {problem.collision_note}")
     ag = record["agreement"]
     if ag is not None:
         click.echo(

@@ -10,9 +10,11 @@ import numpy as np
 
 from weldplace import __version__
 from weldplace.cli.common import SEED, compile_notice, emit_json, json_option, out_option
+from weldplace.cli.cost import announce_cost, yes_option
 from weldplace.cli.options import problem_options, spec_from_options
 from weldplace.files import dump_json
 from weldplace.io import write_csv_atomic, write_text_atomic
+from weldplace.study.cost import duration, estimate_pareto
 from weldplace.study.pareto import (
     DEFAULT_GENERATIONS,
     DEFAULT_POP,
@@ -65,8 +67,9 @@ def _entry(P, S_P, dev) -> dict:
 )
 @problem_options()
 @out_option(f"Write {RESULT_FILE}, {FRONT_FILE} and pareto.png/svg here (required).")
+@yes_option
 @json_option
-def pareto(seed, pop_size, generations, samples, extremes, out_dir, as_json, **case):
+def pareto(seed, pop_size, generations, samples, extremes, out_dir, long_ok, as_json, **case):
     """Placements that trade the paper's S_P against the largest lateral deviation of the
     tool from the seam [mm] (SPEC §9): the non-dominated front (pymoo NSGA-II, the
     population evaluated in one batched call per generation), and Spearman's rank
@@ -81,9 +84,16 @@ def pareto(seed, pop_size, generations, samples, extremes, out_dir, as_json, **c
     t0 = time.perf_counter()
     with compile_notice():
         problem.evaluate(problem.bounds.lo)
+    cost = estimate_pareto(problem, pop_size, generations, samples, extremes)  # issue #28
+    announce_cost(cost, "--pop, --generations, --samples, --spacing", long_ok)
     show = sys.stderr.isatty() and not as_json
-    say = (lambda text: click.echo(text + "...", err=True)) if show else None
-    res = pareto_front(problem, seed, pop_size, generations, samples, extremes, say)
+
+    def say(text):
+        click.echo(f"{text}... (estimated {duration(cost.seconds)} in all)", err=True)
+
+    res = pareto_front(
+        problem, seed, pop_size, generations, samples, extremes, say if show else None
+    )
     elapsed = time.perf_counter() - t0
     front = [_entry(*a) for a in zip(res.placements, res.S_P, res.max_lateral_mm, strict=True)]
     i_s, i_d = int(np.argmax(res.S_P)), int(np.argmin(res.max_lateral_mm))
@@ -110,6 +120,8 @@ def pareto(seed, pop_size, generations, samples, extremes, out_dir, as_json, **c
             "extremes": extremes,
         },
         "elapsed_s": elapsed,
+        "estimated_s": cost.seconds,
+        **problem.collision_record(),
     }
     _write(out_dir, doc, res, spec)
     doc["files"] = [str(out_dir / f) for f in (RESULT_FILE, FRONT_FILE, "pareto.png", "pareto.svg")]
@@ -132,6 +144,8 @@ def pareto(seed, pop_size, generations, samples, extremes, out_dir, as_json, **c
             f"spearman   {res.spearman:+.3f} (p = {res.spearman_p:.2g}) over "
             f"{res.samples_feasible} random feasible placements of {res.samples}"
         )
+    if problem.collision_note:
+        click.echo(f"collision  not checked: {problem.collision_note}")
     click.echo(f"written    {', '.join(doc['files'])}")
 
 

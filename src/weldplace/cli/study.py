@@ -9,11 +9,13 @@ from pathlib import Path
 
 import click
 
-from weldplace.cli.common import POSITIVE, SEED, emit_json, json_option, out_option
+from weldplace.cli.common import POSITIVE, SEED, compile_notice, emit_json, json_option, out_option
+from weldplace.cli.cost import announce_cost, yes_option
 from weldplace.cli.optimize import budget_option, parse_settings
 from weldplace.cli.options import problem_options, spec_from_options
 from weldplace.optimize import METHODS
 from weldplace.optimize.settings import coerce
+from weldplace.study.cost import duration, estimate_study
 from weldplace.study.stats import PAPER_FIGURES
 from weldplace.study.study import StudyPlan, available_cores, default_jobs, run_study
 
@@ -81,9 +83,21 @@ def _methods(text: str) -> tuple[str, ...]:
 )
 @problem_options()
 @out_option("Study folder; rerunning with the same arguments resumes it.", default=Path("study"))
+@yes_option
 @json_option
 def study(
-    methods, runs, budget, seed, jobs, scheduler, reference, settings, out_dir, as_json, **case
+    methods,
+    runs,
+    budget,
+    seed,
+    jobs,
+    scheduler,
+    reference,
+    settings,
+    out_dir,
+    long_ok,
+    as_json,
+    **case,
 ):
     """Repeat each method R times on one case and compare them as the paper does.
 
@@ -115,7 +129,8 @@ def study(
             left = el / done * (total - done) if done else 0.0
             b = "-" if best["S_P"] is None else f"{best['S_P']:.2f}"
             click.echo(
-                f"\r{done}/{total} runs, best S_P {b}, {el:.0f} s, ~{left:.0f} s left  ",
+                f"\r{done}/{total} runs, best S_P {b}, {el:.0f} s, ~{left:.0f} s left "
+                f"(estimated {duration(cost.seconds)} in all)  ",
                 nl=done == total,
                 err=True,
             )
@@ -124,6 +139,11 @@ def study(
     if jobs > cores and not scheduler:
         click.echo(f"note: --jobs {jobs} capped at the {cores} cores available", err=True)
         jobs = cores
+    problem = plan.problem.build()  # issue #28: say what it will cost, before the work
+    with compile_notice():
+        problem.evaluate(problem.bounds.lo)
+    cost = estimate_study(problem, names, runs, budget, jobs, per_method)
+    announce_cost(cost, "--runs, --budget, --spacing", long_ok)
 
     def notify(text):
         click.echo(f"note: {text}", err=True)
@@ -131,7 +151,7 @@ def study(
     stats = run_study(plan, out_dir, jobs, scheduler, reference, on_run, notify)
     wall = time.perf_counter() - t0
     if as_json:
-        emit_json({"out": str(out_dir), "wall_s": wall, **stats})
+        emit_json({"out": str(out_dir), "wall_s": wall, "estimated_s": cost.seconds, **stats})
         return
     click.echo(format_table(stats))
     click.echo(

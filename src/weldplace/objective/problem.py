@@ -8,6 +8,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from weldplace.cell.cell import DEFAULT_CELL, Cell
+from weldplace.cell.collision import FIRST_OBSTACLE, TARGET_STRIDE
+from weldplace.cell.obstacles import capsule_reach, obstacle_names, reachable_obstacles
 from weldplace.cell.placement import PAPER_BOUNDS, Bounds
 from weldplace.errors import InputError
 from weldplace.objective import kernel
@@ -34,6 +36,9 @@ POINT_BYTES = kernel.POINT_BYTES
 CHUNK_BYTES = 256 * 2**20
 #: The largest per-point table `Problem.evaluate` returns; `Problem.fitness` needs none.
 MAX_TABLE_BYTES = 2**30
+#: Placements up to this far [m] outside the bounds' x, y, z still use the obstacles
+#: culled for the bounds (`Problem._cull`): a tolerance box around a placement at a bound.
+CULL_PAD = 0.05
 #: placement objectives (SPEC §9): the paper's S_P (maximised), or the largest lateral
 #: deviation of the tool from the seam (minimised)
 STABILITY, DEVIATION = "stability", "deviation"
@@ -131,6 +136,7 @@ class Problem:
     min_frequency_margin_pct: float | None = None
     spindle_rpm: float = 2200.0
     _input: kernel.KernelInput = field(init=False, repr=False)
+    _culled: tuple | None = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         check_ik_family(self.robot)
@@ -152,20 +158,82 @@ class Problem:
             from weldplace.robot.dynamics import link_inertials
 
             link_inertials(self.robot)  # the constraint needs every link's inertia
-        inp = kernel.pack(
-            self.robot,
-            self.seam,
-            self.force.tool_vector,
-            self.cell,
-            configs,
-            math.radians(self.max_step_deg),
-            self.torque,
-        )
-        object.__setattr__(self, "_input", inp)
+
+        def pack(cell: Cell) -> kernel.KernelInput:
+            return kernel.pack(
+                self.robot,
+                self.seam,
+                self.force.tool_vector,
+                cell,
+                configs,
+                math.radians(self.max_step_deg),
+                self.torque,
+            )
+
+        object.__setattr__(self, "_input", pack(self.cell))
+        object.__setattr__(self, "_culled", self._cull(pack))
+
+    def _cull(self, pack):
+        """The kernel's input without the obstacles that nothing can touch at a placement
+        whose translation lies within the bounds (widened by `CULL_PAD`), and the index of
+        each obstacle it keeps among all (`cell.obstacles.obstacle_names` order); None
+        where every obstacle may count (issue #28: 2,000 far boxes took 20 × the time)."""
+        inp, cell = self._input, self.cell
+        if not (cell.enabled and cell.obstacles):
+            return None
+        reach = -math.inf
+        if inp.collide_on:
+            reach = capsule_reach(inp.base, inp.origins, inp.tool, inp.caps)
+            reach += cell.collision_margin
+        radius = float(np.max(np.linalg.norm(self.seam.poses[:, :3, 3], axis=1), initial=0.0))
+        if self.seam.fixture is not None:
+            corner = np.max(np.abs(np.asarray(self.seam.fixture, dtype=float)), axis=0)
+            radius = max(radius, float(np.linalg.norm(corner)))
+        lo, hi = self.bounds.lo[:3] - CULL_PAD, self.bounds.hi[:3] + CULL_PAD
+        kept = reachable_obstacles(cell.obstacles, reach, lo, hi, radius)
+        codes = TARGET_STRIDE * (FIRST_OBSTACLE + len(cell.obstacles))
+        if len(kept) == len(cell.obstacles) or codes > np.iinfo(np.int16).max:
+            return None  # (the kernel's int16 collision codes hold the full index)
+        names = obstacle_names(cell.obstacles)
+        index = np.array([names.index(n) for n in obstacle_names(kept)], dtype=np.int64)
+        return pack(replace(cell, obstacles=kept)), index
+
+    def _inside_cull(self, P: np.ndarray) -> bool:
+        """Whether every placement of ``P (m, 6)`` lies where `_cull` holds."""
+        lo, hi = self.bounds.lo[:3] - CULL_PAD, self.bounds.hi[:3] + CULL_PAD
+        return bool(np.all((P[:, :3] >= lo) & (P[:, :3] <= hi)))
 
     @property
     def n_points(self) -> int:
         return self.seam.n
+
+    @property
+    def collision_checked(self) -> bool:
+        """Whether the arm and tool are checked for collisions (`cell.collision`): the cell
+        and its collision check on, and capsules in the robot file (``[collision]``)."""
+        return bool(self._input.collide_on)
+
+    def collision_record(self) -> dict:
+        """``collision_checked`` and, where off, ``collision_checked_note``: for the JSON."""
+        out = {"collision_checked": self.collision_checked}
+        return out | (
+            {"collision_checked_note": self.collision_note} if self.collision_note else {}
+        )
+
+    @property
+    def collision_note(self) -> str | None:
+        """Why the arm and tool are not checked for collisions (None where they are)."""
+        if self.collision_checked:
+            return None
+        if not self.cell.enabled:
+            return "no cell check: the arm and tool are not checked for collisions"
+        if not self.cell.collision:
+            return "collision check turned off: the arm and tool are not checked for collisions"
+        return (
+            f"robot {self.robot.name!r} has no collision geometry (no [collision] capsules in "
+            "its robot file): the arm and tool are not checked against fixture, obstacles "
+            "and floor"
+        )
 
     def coarse(self, count: int) -> Problem:
         """The same problem on ``count`` of the seam's points (ends kept), for a first search.
@@ -257,10 +325,12 @@ class Problem:
         With a frequency margin, ``freq`` (count, shortfall) gets its violations."""
         m, n = len(P), self.seam.n
         chunk = max(1, CHUNK_BYTES // (n * POINT_BYTES))
+        culled = self._culled if self._culled is not None and self._inside_cull(P) else None
+        inp = self._input if culled is None else culled[0]
         for a in range(0, m, chunk):
             b = min(m, a + chunk)
             rows = slice(a, b) if keep_points else slice(0, b - a)
-            kernel.evaluate_batch(P[a:b], self._input, kernel.chunk(out, a, b, rows))
+            kernel.evaluate_batch(P[a:b], inp, kernel.chunk(out, a, b, rows))
             if self.min_frequency_margin_pct is not None:  # resonance (issue #13)
                 from weldplace.modes.constraint import frequency_violation
 
@@ -268,3 +338,8 @@ class Problem:
                 freq[0][a:b], freq[1][a:b] = frequency_violation(
                     self.robot, out.q[rows], ok, self.spindle_rpm, self.min_frequency_margin_pct
                 )
+        if culled is not None and keep_points:  # collision targets: the kept → all obstacles
+            target = out.joint // TARGET_STRIDE
+            hit = (out.code == kernel.COLLISION) & (target >= FIRST_OBSTACLE)
+            full = FIRST_OBSTACLE + culled[1][target[hit] - FIRST_OBSTACLE]
+            out.joint[hit] = out.joint[hit] % TARGET_STRIDE + TARGET_STRIDE * full

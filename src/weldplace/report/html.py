@@ -124,6 +124,7 @@ def _setup(spec: ProblemSpec, problem) -> str:
             else f"floor z ≥ 0; keep-out cylinder r = {spec.keepout_radius:g} m, "
             f"h = {spec.keepout_height:g} m",
         ],
+        ["arm and tool collision", problem.collision_note or "checked"],  # issue #22
     ]
     return "<h2>Setup</h2>" + _table(["", ""], rows, left=2)
 
