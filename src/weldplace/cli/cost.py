@@ -13,9 +13,9 @@ yes_option = click.option(
     "--yes",
     "long_ok",
     is_flag=True,
-    help=f"Run even when the run is estimated past {duration(CAP_S)}. The estimate (a short "
-    "timing of the case × the evaluations asked for) is shown on stderr before the work, "
-    "and a longer run is refused without this flag.",
+    help=f"Start a run estimated to take more than {duration(CAP_S)} (refused without this "
+    "flag). The estimate, a short timing of the case × the evaluations asked for, is shown "
+    "on stderr before the work starts.",
 )
 
 
