@@ -12,6 +12,7 @@ from weldplace.cli.common import (
     compile_notice,
     emit_json,
 )
+from weldplace.cli.cost import announce_cost, yes_option
 from weldplace.cli.options import (
     ON_REQUEST,
     case_command,
@@ -22,7 +23,11 @@ from weldplace.optimize.settings import coerce
 from weldplace.results import compensate as comp_files
 from weldplace.results import run as run_files
 from weldplace.results.common import printed
+from weldplace.study.cost import duration, estimate_run
 from weldplace.study.run import make_optimizer, optimize_placement
+
+#: keys of the JSON that result.json carries too (issues #28, #22)
+COST_KEYS = ("estimated_s", "collision_checked", "collision_checked_note")
 
 
 def parse_settings(items: tuple[str, ...]) -> dict[str, str]:
@@ -67,6 +72,7 @@ set_option = click.option(
 @case_command(
     extra=ON_REQUEST, out="Write result.json (placement, settings, seed, version) and points.csv."
 )
+@yes_option
 def optimize(
     method,
     seed,
@@ -78,6 +84,7 @@ def optimize(
     min_frequency_margin,
     rpm,
     out_dir,
+    long_ok,
     as_json,
     spec,
     problem,
@@ -101,10 +108,11 @@ def optimize(
         problem.evaluate(problem.bounds.lo)
     if budget is None:
         budget = make_optimizer(method, opts).default_budget
+    cost = estimate_run(problem, method, budget, opts)  # issue #28: say what it will cost
+    announce_cost(cost, "--budget, --spacing", long_ok)
     if show:
-        with click.progressbar(
-            length=budget, label=f"{method}, seed {seed}", file=sys.stderr, show_eta=True
-        ) as bar:
+        label = f"{method}, seed {seed}, estimated {duration(cost.seconds)}"
+        with click.progressbar(length=budget, label=label, file=sys.stderr, show_eta=True) as bar:
             state = {"done": 0}
 
             def progress(nfev, _best):
@@ -114,9 +122,9 @@ def optimize(
             run = optimize_placement(problem, method, seed, budget, opts, progress)
     else:
         run = optimize_placement(problem, method, seed, budget, opts)
-    extra = {}
+    extra = {"estimated_s": cost.seconds, **problem.collision_record()}
     if min_frequency_margin is not None:
-        extra = {"min_frequency_margin_pct": min_frequency_margin, "rpm": rpm}
+        extra |= {"min_frequency_margin_pct": min_frequency_margin, "rpm": rpm}
     record = run_files.run_record(run, spec, problem, budget, extra)
     cp = None
     if out_dir is not None and with_compensation and record["feasible"]:
@@ -162,6 +170,8 @@ def optimize(
             f"({record['ik_violations']} seam points fail, cell intrusion "
             f"{1e3 * record['cell_violation']:.0f} mm)"
         )
+    if problem.collision_note:
+        click.echo(f"collision  not checked: {problem.collision_note}")
     ag = record["agreement"]
     if ag is not None:
         click.echo(

@@ -9,10 +9,12 @@ import click
 import numpy as np
 
 from weldplace.cli.common import compile_notice, emit_json
+from weldplace.cli.cost import announce_cost, yes_option
 from weldplace.cli.options import case_command, field_option
 from weldplace.report.deflection import pareto_figure_bytes
 from weldplace.results import pareto as files
 from weldplace.results.common import printed
+from weldplace.study.cost import duration, estimate_pareto
 from weldplace.study.pareto import (
     DEFAULT_GENERATIONS,
     DEFAULT_POP,
@@ -57,7 +59,8 @@ RESULT_FILE, FRONT_FILE = files.RESULT_FILE, files.FRONT_FILE
     out=f"Write {RESULT_FILE}, {FRONT_FILE} and pareto.png/svg here (required).",
     out_required=True,
 )
-def pareto(seed, pop_size, generations, samples, extremes, out_dir, as_json, spec):
+@yes_option
+def pareto(seed, pop_size, generations, samples, extremes, out_dir, long_ok, as_json, spec):
     """Placements that trade the paper's S_P against the largest lateral deviation of the
     tool from the seam [mm] (SPEC §9): the non-dominated front (pymoo NSGA-II, the
     population evaluated in one batched call per generation), and Spearman's rank
@@ -69,12 +72,20 @@ def pareto(seed, pop_size, generations, samples, extremes, out_dir, as_json, spe
     t0 = time.perf_counter()
     with compile_notice():
         problem.evaluate(problem.bounds.lo)
+    cost = estimate_pareto(problem, pop_size, generations, samples, extremes)  # issue #28
+    announce_cost(cost, "--pop, --generations, --samples, --spacing", long_ok)
     show = sys.stderr.isatty() and not as_json
-    say = (lambda text: click.echo(text + "...", err=True)) if show else None
-    res = pareto_front(problem, seed, pop_size, generations, samples, extremes, say)
+
+    def say(text):
+        click.echo(f"{text}... (estimated {duration(cost.seconds)} in all)", err=True)
+
+    res = pareto_front(
+        problem, seed, pop_size, generations, samples, extremes, say if show else None
+    )
     elapsed = time.perf_counter() - t0
     settings = {"pop": pop_size, "generations": generations, "samples": samples}
     record = files.pareto_record(res, spec, seed, settings | {"extremes": extremes}, elapsed)
+    record |= {"estimated_s": cost.seconds, **problem.collision_record()}
     files.write_pareto(out_dir, record, pareto_figure_bytes(record))
     doc = printed(record, out_dir, ("files",))
     front = doc["front"]
@@ -98,4 +109,6 @@ def pareto(seed, pop_size, generations, samples, extremes, out_dir, as_json, spe
             f"spearman   {res.spearman:+.3f} (p = {res.spearman_p:.2g}) over "
             f"{res.samples_feasible} random feasible placements of {res.samples}"
         )
+    if problem.collision_note:
+        click.echo(f"collision  not checked: {problem.collision_note}")
     click.echo(f"written    {', '.join(doc['files'])}")

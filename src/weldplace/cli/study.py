@@ -9,12 +9,14 @@ from pathlib import Path
 
 import click
 
-from weldplace.cli.common import POSITIVE, emit_json
+from weldplace.cli.common import POSITIVE, compile_notice, emit_json
+from weldplace.cli.cost import announce_cost, yes_option
 from weldplace.cli.optimize import parse_settings
 from weldplace.cli.options import case_command, field_option
 from weldplace.optimize import METHODS
 from weldplace.optimize.settings import coerce
 from weldplace.results.common import printed
+from weldplace.study.cost import duration, estimate_study
 from weldplace.study.run import PAPER_BUDGET
 from weldplace.study.stats import PAPER_FIGURES
 from weldplace.study.study import StudyPlan, available_cores, default_jobs, run_study
@@ -80,11 +82,23 @@ def _methods(text: str) -> tuple[str, ...]:
     metavar="METHOD.KEY=VALUE",
     help="A method's setting, e.g. --set ddpso.T_s=20. Repeatable.",
 )
+@yes_option
 @case_command(
     out="Study folder; rerunning with the same arguments resumes it.", out_default=Path("study")
 )
 def study(
-    methods, runs, budget, seed, jobs, scheduler, reference, settings, out_dir, as_json, spec
+    methods,
+    runs,
+    budget,
+    seed,
+    jobs,
+    scheduler,
+    reference,
+    settings,
+    out_dir,
+    long_ok,
+    as_json,
+    spec,
 ):
     """Repeat each method R times on one case and compare them as the paper does.
 
@@ -116,7 +130,8 @@ def study(
             left = el / done * (total - done) if done else 0.0
             b = "-" if best["S_P"] is None else f"{best['S_P']:.2f}"
             click.echo(
-                f"\r{done}/{total} runs, best S_P {b}, {el:.0f} s, ~{left:.0f} s left  ",
+                f"\r{done}/{total} runs, best S_P {b}, {el:.0f} s, ~{left:.0f} s left "
+                f"(estimated {duration(cost.seconds)} in all)  ",
                 nl=done == total,
                 err=True,
             )
@@ -125,6 +140,11 @@ def study(
     if jobs > cores and not scheduler:
         click.echo(f"note: --jobs {jobs} capped at the {cores} cores available", err=True)
         jobs = cores
+    problem = plan.problem.build()  # issue #28: say what it will cost, before the work
+    with compile_notice():
+        problem.evaluate(problem.bounds.lo)
+    cost = estimate_study(problem, names, runs, budget, jobs, per_method)
+    announce_cost(cost, "--runs, --budget, --spacing", long_ok)
 
     def notify(text):
         click.echo(f"note: {text}", err=True)
