@@ -1,5 +1,7 @@
 """TCP deflection under the welding wrench (SPEC §9) against independent checks."""
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
@@ -86,7 +88,7 @@ def test_against_virtual_work_and_small_force_fk(robot, torque):
 def test_torque_only_turns_about_the_tool_axis_sign(robot):
     """A pure torque about the tool axis: the deflection reverses with its sign."""
     q = random_q(robot, 3, seed=11)
-    zero = WeldForce(0.0, 0.0, 0.0)
+    zero = SimpleNamespace(tool_vector=np.zeros(3))  # WeldForce refuses a zero force
     a, b = pose_deflection(robot, q, zero, 100.0), pose_deflection(robot, q, zero, -100.0)
     np.testing.assert_allclose(a.dx, -b.dx, rtol=1e-12)
     assert np.all(a.norm > 0)

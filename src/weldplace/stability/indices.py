@@ -6,10 +6,12 @@ the paper reports are returned in its units: ``L_e`` in N/µm, ``L_a`` in m.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from weldplace.errors import InputError
 from weldplace.robot.kinematics import fkine_all, jacob0_from_frames
 from weldplace.robot.model import Robot
 
@@ -24,16 +26,46 @@ FORCE_RANGE = (1e-3, 1e9)
 TORQUE_LIMIT = 1e6
 
 
+def check_force(F_d: float, F_r: float, F_l: float, names=("F_d", "F_r", "F_l")) -> None:
+    """Refuse a welding force the indices cannot use: a component that is not finite, a
+    zero force (it has no direction), or a magnitude outside `FORCE_RANGE`.
+
+    Raises `InputError` naming the component (``names``: e.g. the CLI's ``--fd`` …).
+    """
+    for name, v in zip(names, (F_d, F_r, F_l), strict=True):
+        if isinstance(v, bool) or not isinstance(v, int | float | np.number):
+            raise InputError(f"{name}: must be a number [N], got {v!r}")
+        if not math.isfinite(v):
+            raise InputError(f"{name}: must be finite, got {v}")
+    where = "/".join(names)
+    norm = math.hypot(F_d, F_r, F_l)
+    if norm == 0.0:
+        raise InputError(
+            f"{where}: the welding force must not be zero: the stability index needs its "
+            "direction (a spindle torque alone does not give one)"
+        )
+    if not FORCE_RANGE[0] <= norm <= FORCE_RANGE[1]:
+        raise InputError(
+            f"{where}: |F| = {norm:g} N lies outside [{FORCE_RANGE[0]:g}, {FORCE_RANGE[1]:g}] N "
+            "(FSW forces: about 1e3 to 1e5 N)"
+        )
+
+
 @dataclass(frozen=True)
 class WeldForce:
     """Welding force on the tool, constant in the tool frame (Section 4.2.1).
 
     ``F_d`` axial (into the workpiece), ``F_r`` forward resistance, ``F_l`` lateral [N].
+    Refused (`InputError`, by `check_force`): a component that is not a finite number, a
+    zero force, a magnitude outside `FORCE_RANGE`.
     """
 
     F_d: float = 4842.58
     F_r: float = 899.80
     F_l: float = 1350.87
+
+    def __post_init__(self) -> None:
+        check_force(self.F_d, self.F_r, self.F_l)
 
     @property
     def tool_vector(self) -> np.ndarray:
