@@ -30,7 +30,7 @@ class UnsupportedRobotError(WeldplaceError, ValueError):
 class SeamError(WeldplaceError, ValueError):
     """A weld seam (built-in or from a file) is malformed."""
 
-    default_hint = "fix the seam (CSV format: README, 'Placement, seam and cell')"
+    default_hint = "fix the seam (CSV format: docs/cell.md)"
 
 
 class InputError(WeldplaceError, ValueError):
