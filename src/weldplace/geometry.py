@@ -69,7 +69,7 @@ def inv_pose(T: np.ndarray) -> np.ndarray:
 def tool_rotation(
     feed: np.ndarray, normal: np.ndarray, tilt: np.ndarray | float = 0.0
 ) -> np.ndarray:
-    """Tool frame from the feed tangent and the outward surface normal (SPEC §4).
+    """Tool frame from the feed tangent and the outward surface normal (docs/model.md §5).
 
     ``z = -n`` (into the workpiece), ``x`` = feed made orthogonal to z, ``y = z × x``.
     A positive ``tilt`` turns the tool about its y axis so that the spindle top leans

@@ -76,7 +76,7 @@ SECTIONS: dict[str, tuple[Field, ...]] = {
             "torque_Nm",
             "torque_Nm",
             "float",
-            "spindle reaction torque about the tool axis, for the deflection (SPEC §9) [N·m]",
+            "spindle reaction torque about the tool axis, for the deflection (model.md §9) [N·m]",
             option="--torque",
         ),
     ),
@@ -206,7 +206,7 @@ SECTION_HELP = {
     "bounds": "placement P_w = [x, y, z, A, B, C]: workpiece origin [m], rotations about "
     "z, y, x [°]",
     "cell": "the cell in the robot base frame; obstacles as [[cell.box]] and [[cell.cylinder]]",
-    "objective": "what the search optimises, and the resonance constraint (SPEC §11)",
+    "objective": "what the search optimises, and the resonance constraint (docs/model.md §11)",
     "optimizer": "the search; method settings in [optimizer.settings] (docs/settings.md)",
 }
 

@@ -1,4 +1,4 @@
-"""The cell: floor, the robot base's keep-out cylinder (SPEC §5), obstacles and the
+"""The cell: floor, the robot base's keep-out cylinder (docs/model.md §6), obstacles and the
 arm/tool collision check."""
 
 from __future__ import annotations

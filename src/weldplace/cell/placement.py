@@ -1,4 +1,4 @@
-"""Placement vector ``P_w = [x, y, z, A, B, C]`` and its bounds (SPEC §5)."""
+"""Placement vector ``P_w = [x, y, z, A, B, C]`` and its bounds (docs/model.md §6)."""
 
 from __future__ import annotations
 

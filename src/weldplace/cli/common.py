@@ -120,7 +120,7 @@ torque_option = click.option(
     show_default=True,
     metavar="N·m",
     help="Spindle reaction torque about the tool axis (+ about the axis into the "
-    "workpiece) [N·m], for the deflection (SPEC §9).",
+    "workpiece) [N·m], for the deflection (docs/model.md §9).",
 )
 
 

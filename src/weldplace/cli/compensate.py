@@ -1,4 +1,4 @@
-"""``weldplace compensate``: the offline-compensated path of one placement (SPEC §9)."""
+"""``weldplace compensate``: the offline-compensated path of one placement (docs/model.md §9)."""
 
 from __future__ import annotations
 
@@ -62,7 +62,7 @@ def write_compensation(out_dir, cp: CompensatedPath, spec) -> dict:
 @out_option(f"Write {POINTS_FILE} and {RESULT_FILE} here (required).", default=None)
 @json_option
 def compensate(placement, max_iter, out_dir, as_json, **case):
-    """Offline feed-forward compensation of the deflection along the seam (SPEC §9).
+    """Offline feed-forward compensation of the deflection along the seam (docs/model.md §9).
 
     Commanded poses T_c such that the deflected robot reaches the nominal seam pose T:
     T_c ← T_c ⊕ (T ⊖ fk(ik(T_c) + Δθ)), Δθ = K⁻¹ Jᵀ W recomputed at each iterate, until

@@ -56,7 +56,7 @@ def directions(tcp, tilt, robot_spec, configuration, F_d, F_r, F_l, torque, as_j
     Reproduces the paper's Section 3.3 (S+x 0.1886, S−x 0.4832, S+y 0.1908, S−y 0.3124)
     at the default TCP. L_e is the directional stiffness along the force [N/µm], L_a the
     mean force arm about joints 2 and 3 [m], S = L_e / (1 + L_a). The deviation of the TCP
-    under the welding wrench (SPEC §9) is in the tool frame: feed, lateral, plunge [mm].
+    under the welding wrench (docs/model.md §9) is in the tool frame: feed, lateral, plunge [mm].
     The paper measured about 7 mm (+x), 2 mm (−x) and 5 mm (±y) of lateral deviation.
     """
     if not all(math.isfinite(v) for v in (*tcp, tilt)):
@@ -129,7 +129,7 @@ def directions(tcp, tilt, robot_spec, configuration, F_d, F_r, F_l, torque, as_j
 
 
 def _reference(tcp, tilt, robot_spec, configuration, force):
-    """The published (or SPEC) S values that apply to this exact setup, if any."""
+    """The published (or docs/model.md §4) S values that apply to this exact setup, if any."""
     if robot_spec != DEFAULT_ROBOT or configuration != DEFAULT_CONFIGURATION or tilt != 0.0:
         return None, None
     if force != PAPER_FORCE:
@@ -137,5 +137,5 @@ def _reference(tcp, tilt, robot_spec, configuration, force):
     if np.allclose(tcp, PAPER_TCP, atol=1e-9):
         return PAPER_S, "Zong et al. (2024), Section 3.3"
     if np.allclose(tcp, BENCH_TCP, atol=1e-9):
-        return BENCH_S, "SPEC §3, this model at the bench as described (0, -2.1, 0.7) m"
+        return BENCH_S, "docs/model.md §4, this model at the bench as described (0, -2.1, 0.7) m"
     return None, None

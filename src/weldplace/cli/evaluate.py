@@ -80,7 +80,7 @@ def evaluate(placement, points_file, as_json, **case):
         "weakest_point": weakest,
         "S_min": float(np.nanmin(S)) if weakest else None,
         "max_lateral_deviation_mm": float(ev.max_lateral_deviation_mm[0]) if feasible else None,
-        "lateral_model": "linear",  # Δx = J K⁻¹ Jᵀ W (SPEC §9); compensate: fk_deflected
+        "lateral_model": "linear",  # Δx = J K⁻¹ Jᵀ W (docs/model.md §9); compensate: fk_deflected
         "torque_Nm": spec.torque_Nm,
         "placement": list(placement),
         "robot": problem.robot.name,
@@ -105,7 +105,7 @@ def evaluate(placement, points_file, as_json, **case):
         click.echo(f"wrist      min |theta5| = {th5:.1f}°")
         click.echo(
             f"deviation  largest |lateral| {doc['max_lateral_deviation_mm']:.2f} mm under the "
-            "welding wrench (SPEC §9)"
+            "welding wrench (docs/model.md §9)"
         )
     else:
         click.echo("INFEASIBLE")

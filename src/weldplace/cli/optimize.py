@@ -86,7 +86,7 @@ budget_option = click.option(
     default=STABILITY,
     show_default=True,
     help="stability: maximise S_P (the paper's); deviation: minimise the largest lateral "
-    "deviation of the tool from the seam under the welding wrench [mm] (SPEC §9).",
+    "deviation of the tool from the seam under the welding wrench [mm] (docs/model.md §9).",
 )
 @click.option(
     "--compensate",
@@ -182,7 +182,7 @@ def optimize(
         "feasible": record["feasible"],
         "objective": objective,
         "max_lateral_deviation_mm": record["max_lateral_deviation_mm"],
-        "lateral_model": "linear",  # Δx = J K⁻¹ Jᵀ W (SPEC §9); compensate: fk_deflected
+        "lateral_model": "linear",  # Δx = J K⁻¹ Jᵀ W (docs/model.md §9); compensate: fk_deflected
         "configuration": record["configuration"],
         "agreement": record["agreement"],
         "elapsed_s": record["elapsed_s"],

@@ -1,4 +1,4 @@
-"""``weldplace pareto``: S_P against the largest lateral deviation (SPEC §9)."""
+"""``weldplace pareto``: S_P against the largest lateral deviation (docs/model.md §9)."""
 
 from __future__ import annotations
 
@@ -68,7 +68,7 @@ def _entry(P, S_P, dev) -> dict:
 @json_option
 def pareto(seed, pop_size, generations, samples, extremes, out_dir, as_json, **case):
     """Placements that trade the paper's S_P against the largest lateral deviation of the
-    tool from the seam [mm] (SPEC §9): the non-dominated front (pymoo NSGA-II, the
+    tool from the seam [mm] (docs/model.md §9): the non-dominated front (pymoo NSGA-II, the
     population evaluated in one batched call per generation), and Spearman's rank
     correlation of the two over random feasible placements — does the paper's index pick
     placements that also deviate least? (A negative coefficient: higher S_P, smaller

@@ -1,4 +1,4 @@
-"""``weldplace positioner``: move the part during the weld (SPEC §10)."""
+"""``weldplace positioner``: move the part during the weld (docs/model.md §10)."""
 
 from __future__ import annotations
 

@@ -1,1 +1,1 @@
-"""Natural frequencies of the flexible-joint robot along a seam (SPEC §11)."""
+"""Natural frequencies of the flexible-joint robot along a seam (docs/model.md §11)."""

@@ -75,7 +75,7 @@ def modes_doc(
     rpm_range: tuple[float, float] = RPM_RANGE,
     harmonics: int = HARMONICS,
 ) -> dict:
-    """The JSON document of `weldplace modes` (SPEC §8): per point ``f_hz``, ``margin_pct``
+    """The JSON document of `weldplace modes` (model.md §14): per point ``f_hz``, ``margin_pct``
     and the joints each mode moves; the safe spindle-speed bands over the whole seam."""
     pct, mode, k = margin(sm.f, rpm, harmonics)
     points = []

@@ -1,4 +1,4 @@
-"""The compensated path of one placement (SPEC §9) as a seam-level transform.
+"""The compensated path of one placement (docs/model.md §9) as a seam-level transform.
 
 The commanded TCP poses (`stability.compensation`) are expressed in the workpiece frame
 as a seam of their own, so that the same kernel checks them as it checks a nominal path:
@@ -56,7 +56,7 @@ LATERAL_MODEL = "fk_deflected"
 LATERAL_MODEL_NOTE = (
     "max_lateral_before_mm/max_lateral_after_mm: the deflected pose fk(θ + Δθ) through full "
     "forward kinematics against the target, in the tool frame; evaluate and optimize's "
-    "max_lateral_deviation_mm is the linear model J·Δθ (SPEC §9), which can differ by ~10 %"
+    "max_lateral_deviation_mm is the linear model J·Δθ (model.md §9), which can differ by ~10 %"
 )
 
 

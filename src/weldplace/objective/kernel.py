@@ -6,7 +6,7 @@ and SIMD-vectorised over the seam points of each. The algebra is that of
 without branches and without trigonometry where a closed form exists, so that LLVM can
 vectorise the point loop. `weldplace.objective.reference` holds the plain per-pose
 version; the tests tie the two together. Beside S each point gets the TCP deflection under
-the welding wrench (SPEC §9, `tcp_deflection`), from the same joint axes in the same pass.
+the welding wrench (docs/model.md §9, `tcp_deflection`), from the same joint axes in the same pass.
 
 The kernel is specialised to the analytic-IK robot family (`robot.ik.check_ik_family`).
 """
@@ -34,7 +34,7 @@ TWO_PI = 2.0 * math.pi
 #: rows of the per-point buffer, by name: joint angles [rad], L_e [N/µm], L_a2, L_a3 [m],
 #: S, theta5 [rad], reach deficit |cos β| − 1 (0 where reachable)
 ROWS = ("q1", "q2", "q3", "q4", "q5", "q6", "L_e", "L_a2", "L_a3", "S", "theta5", "deficit")
-# deflection (SPEC §9): TCP deviation in the tool frame [m], its norm [m], tilt error [rad]
+# deflection (docs/model.md §9): TCP deviation in the tool frame [m], its norm [m], tilt error [rad]
 DEV_ROWS = ("dev_feed", "dev_lateral", "dev_plunge", "dev_norm", "tilt_error")
 ROWS = ROWS + DEV_ROWS
 ROW = {name: i for i, name in enumerate(ROWS)}
@@ -81,7 +81,7 @@ class KernelInput(NamedTuple):
     has_base: bool  #: the robot has a base transform (else MDH frame 0 = base frame)
     base_R: np.ndarray  #: (3, 3) rotation of the base frame in MDH frame 0 (inverse base)
     base_t: np.ndarray  #: (3,) its translation
-    torque: float  #: spindle reaction torque about the tool axis [N·m] (SPEC §9)
+    torque: float  #: spindle reaction torque about the tool axis [N·m] (docs/model.md §9)
     #: compute the deflection rows; off only to time the kernel without them (then
     #: `KernelOutput.deviation` is left unwritten and `max_lateral` is NaN)
     deflect: bool
@@ -283,7 +283,7 @@ def _share(z, r, F, M, inv_k):
 
 @njit(cache=True, inline="always")
 def tcp_deflection(axes, arms, F, tx, ty, tz, torque, inv_k):
-    """Linear TCP deflection ``Δx = J K⁻¹ Jᵀ W`` at one pose (SPEC §9, Eq. 6–7).
+    """Linear TCP deflection ``Δx = J K⁻¹ Jᵀ W`` at one pose (docs/model.md §9, Eq. 6–7).
 
     ``axes``, ``arms``: the six joint axes z_i and TCP offsets ``p − o_i`` [m]; ``F`` the
     force [N], ``tx, ty, tz`` the TCP frame's axes, all 3-tuples in one frame; ``torque``
@@ -401,7 +401,7 @@ def solve_points(Rw, tw, inp, cfg, out, dfl=True):
         deficit = acb - 1.0 if acb > 1.0 + REACH_TOL else 0.0
         cb = min(1.0, max(-1.0, cbr))
         sbm = math.sqrt(max(0.0, 1.0 - cb * cb))
-        sbeta = selb * sbm  # the elbow branch is the sign of beta (SPEC §2)
+        sbeta = selb * sbm  # the elbow branch is the sign of beta (docs/model.md §3)
         A, B = a2 + L3 * cb, L3 * sbeta
         iD2 = 1.0 / D2
         c2, s2 = (dr * A + dh * B) * iD2, (dh * A - dr * B) * iD2

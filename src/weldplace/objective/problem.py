@@ -34,7 +34,7 @@ POINT_BYTES = kernel.POINT_BYTES
 CHUNK_BYTES = 256 * 2**20
 #: The largest per-point table `Problem.evaluate` returns; `Problem.fitness` needs none.
 MAX_TABLE_BYTES = 2**30
-#: placement objectives (SPEC §9): the paper's S_P (maximised), or the largest lateral
+#: placement objectives (docs/model.md §9): the paper's S_P (maximised), or the largest lateral
 #: deviation of the tool from the seam (minimised)
 STABILITY, DEVIATION = "stability", "deviation"
 OBJECTIVES = (STABILITY, DEVIATION)
@@ -67,7 +67,7 @@ class Evaluation:
     reason_joint: np.ndarray
     #: (m, n) reach deficit |cos β| − 1, [rad] past the limit / jump, clearance [m]
     reason_amount: np.ndarray
-    # deflection (SPEC §9), of the configuration kept
+    # deflection (docs/model.md §9), of the configuration kept
     max_lateral_deviation_mm: np.ndarray  #: largest |lateral deviation| [mm]; where feasible
     deviation_mm: np.ndarray  #: (m, n, 3) TCP deviation along feed, lateral, plunge [mm]
     deviation_norm_mm: np.ndarray  #: (m, n) its norm [mm]
@@ -123,10 +123,10 @@ class Problem:
     configuration: str = DEFAULT_CONFIGURATION
     bounds: Bounds = PAPER_BOUNDS
     max_step_deg: float = DEFAULT_MAX_STEP_DEG
-    # deflection (SPEC §9): spindle reaction torque about the tool axis [N·m], objective
+    # deflection (docs/model.md §9): spindle reaction torque about the tool axis [N·m], objective
     torque: float = 0.0
     objective: str = STABILITY
-    # Resonance (SPEC §11, issue #13): with a margin [%], every mode keeps it from every
+    # Resonance (docs/model.md §11, issue #13): with a margin [%], every mode keeps it from every
     # harmonic of spindle_rpm at every seam point of a feasible placement.
     min_frequency_margin_pct: float | None = None
     spindle_rpm: float = 2200.0

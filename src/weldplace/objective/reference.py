@@ -42,7 +42,7 @@ class ReferenceResult:
     reason: np.ndarray  #: (n,) first failure code per point (`kernel.OK`, …)
     reason_joint: np.ndarray  #: (n,) joint index of a limit or jump, else −1
     reason_amount: np.ndarray  #: (n,) reach deficit, [rad] past the limit / jump, clearance [m]
-    #: (n, 5) deviation along feed, lateral, plunge, its norm [m], tilt error [rad] (SPEC §9)
+    #: (n, 5) deviation along feed, lateral, plunge, its norm [m], tilt error [rad] (model.md §9)
     deviation: np.ndarray
     max_lateral: float  #: largest |lateral deviation| over reachable points [m] (NaN: none)
 

@@ -36,7 +36,7 @@ POINT_COLUMNS = (
     "L_a2_m",
     "L_a3_m",
     "S",
-    # deflection (SPEC §9): TCP deviation in the tool frame, its norm, tool-axis tilt error
+    # deflection (docs/model.md §9): TCP deviation in the tool frame, its norm, tool-axis tilt error
     *DEVIATION_COLUMNS,
     "ok",
     "reason",

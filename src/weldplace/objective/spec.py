@@ -45,7 +45,7 @@ class ProblemSpec:
     lower: tuple[float, ...] = PAPER_BOUNDS.lower
     upper: tuple[float, ...] = PAPER_BOUNDS.upper
     max_step_deg: float = DEFAULT_MAX_STEP_DEG
-    # deflection (SPEC §9): spindle reaction torque about the tool axis [N·m] and the
+    # deflection (docs/model.md §9): spindle reaction torque about the tool axis [N·m] and the
     # placement objective ("stability": S_P, the paper's; "deviation": largest lateral
     # deviation along the seam, minimised)
     torque_Nm: float = 0.0

@@ -1,4 +1,4 @@
-"""Figures of the deflection (SPEC §9): deviation along the seam, the Pareto front."""
+"""Figures of the deflection (docs/model.md §9): deviation along the seam, the Pareto front."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Positioner forward kinematics and the workpiece placement it produces (SPEC §10).
+"""Positioner forward kinematics and the workpiece placement it produces (docs/model.md §10).
 
 ``T_w(q) = T_base · frame0 · Π_i MDH_i(q_i) · T_mount``, each MDH row (Eq. 1 form)
 ``Rx(alpha) · Tx(a) · Rz(q + offset) · Tz(d)``. `workpiece_poses` is batched over any

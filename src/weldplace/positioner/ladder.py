@@ -1,4 +1,4 @@
-"""Dynamic programming over positioner states along the seam (a ladder graph, SPEC §10).
+"""Dynamic programming over positioner states along the seam (a ladder graph, docs/model.md §10).
 
 Every seam point ``i`` has a set of positioner states with a value ``S_i`` (−inf where the
 point is infeasible there) and the robot joint angles that weld it. A path picks one state

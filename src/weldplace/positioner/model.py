@@ -1,4 +1,4 @@
-"""Positioner description: 1–3 revolute axes as MDH rows, limits and speeds (SPEC §10).
+"""Positioner description: 1–3 revolute axes as MDH rows, limits and speeds (docs/model.md §10).
 
 A positioner is data, read from a TOML file like a robot's (the built-in ``tilt-rotate``
 is such a file inside the package) and held in SI units and radians. Its place in the

@@ -1,4 +1,4 @@
-"""The static baseline (SPEC §10): the best placement with the positioner held still.
+"""The static baseline (docs/model.md §10): the best placement with the positioner held still.
 
 The variables are the positioner's base ``(x, y, z, A)`` [m, °] and its axes ``q_p`` [°],
 constant along the weld; the workpiece placement they give is evaluated by the ordinary

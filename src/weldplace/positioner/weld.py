@@ -1,4 +1,4 @@
-"""The coordinated weld (SPEC §10): positioner axes at every seam point maximising Σ S_i.
+"""The coordinated weld (docs/model.md §10): positioner axes at every seam point maximising Σ S_i.
 
 Per seam point the objective's compiled kernel evaluates every candidate positioner state
 at once: a one-point seam whose placement batch is the workpiece pose at each state

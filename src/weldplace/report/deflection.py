@@ -1,4 +1,4 @@
-"""Report sections of the deflection (SPEC §9): deviation along the seam, nominal and
+"""Report sections of the deflection (docs/model.md §9): deviation along the seam, nominal and
 compensated (`weldplace compensate`, `optimize --compensate`), and the Pareto front
 (`weldplace pareto`), for the folders that hold them."""
 
@@ -113,7 +113,7 @@ def deviation_section(folder: Path, problem, P, img) -> str:
             f"Compensated path ({COMPENSATED}): largest lateral deviation "
             f"{np.abs(nominal[:, 1]).max():.3f} mm nominal, {np.abs(after[:, 1]).max():.2e} mm "
             "predicted after compensation (deflected pose through full forward kinematics; "
-            f"the linear model, SPEC §9, gives {float(ev.max_lateral_deviation_mm[0]):.3f} mm)."
+            f"the linear model, model.md §9, gives {float(ev.max_lateral_deviation_mm[0]):.3f} mm)."
         )
         table = compensation_table(comp)
     else:
@@ -122,7 +122,7 @@ def deviation_section(folder: Path, problem, P, img) -> str:
         nominal, after = ev.deviation_mm[0], None
         note = (
             f"Largest lateral deviation {float(ev.max_lateral_deviation_mm[0]):.3f} mm "
-            "(linear model, SPEC §9); weldplace compensate writes the compensated path." + other
+            "(linear model, model.md §9); weldplace compensate writes the compensated path." + other
         )
     return (
         f"<h2>Deviation under the welding wrench</h2><p>{html.escape(note)}</p>"

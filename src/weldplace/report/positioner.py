@@ -116,7 +116,7 @@ def build_positioner_report(folder: Path) -> Path:
         _table(["", "S_P", "S_min"], rows),
         *(f"<h3>{html.escape(cap)}</h3>{_img(fig, cap)}" for _n, cap, fig in figures),
     ]  # fmt: skip
-    if problem.robot.has_inertia:  # natural frequencies of the coordinated weld (SPEC §11)
+    if problem.robot.has_inertia:  # natural frequencies of the coordinated weld (docs/model.md §11)
         body.append(modes_section(_coordinated_modes(doc, cols, problem), problem.spindle_rpm,
                                   lambda fig, cap, _name: _img(fig, cap)))  # fmt: skip
     body.append(view)
@@ -124,7 +124,7 @@ def build_positioner_report(folder: Path) -> Path:
     page = (
         f'<!DOCTYPE html><html lang="en"><head><meta charset="utf-8"><title>{html.escape(title)}'
         f"</title><style>{CSS}</style></head><body><h1>{html.escape(title)}</h1>"
-        f'<p class="note">weldplace {__version__}. Coordinated weld (SPEC §10): positioner '
+        f'<p class="note">weldplace {__version__}. Coordinated weld (model.md §10): positioner '
         "axes per seam point maximising S_P = Σ S_i.</p>" + "\n".join(body) + "</body></html>\n"
     )
     save_figures(folder / "figures", figures)

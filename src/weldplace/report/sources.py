@@ -44,7 +44,7 @@ MAP_FILE = "map.json"
 
 
 def frequency_margin(problem, P=None, q=None, configuration: str = ""):
-    """Margin [%] of the nearest mode to a spindle harmonic per seam point (SPEC §11), or
+    """Margin [%] of the nearest mode to a spindle harmonic per seam point (docs/model.md §11), or
     None when the robot file has no inertias or the robot reaches no point."""
 
     if not problem.robot.has_inertia:
@@ -59,7 +59,7 @@ def frequency_margin(problem, P=None, q=None, configuration: str = ""):
 def positioner_bodies(T_base: np.ndarray, frame0: np.ndarray) -> list[Body]:
     """A schematic positioner: a pedestal from the floor to its base, the first axis as
     a bar through the base and a faceplate disc on its last frame (its own geometry is
-    not modelled, SPEC §10)."""
+    not modelled, docs/model.md §10)."""
     out = []
     origin = T_base[:3, 3]
     if origin[2] > 0.15:

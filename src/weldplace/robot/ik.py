@@ -3,7 +3,7 @@
 Supported family (the paper's robot and most heavy industrial arms), in modified DH:
 ``alpha = (0, 90, 0, 90, -90, 90)°``, ``a0 = a4 = a5 = 0``, ``d2 = d3 = d5 = 0``;
 ``d1, a1, a2, a3, d4, d6``, the joint offsets and the tool are free. Frames 4, 5, 6 share
-the wrist centre, so position and orientation decouple (SPEC §2):
+the wrist centre, so position and orientation decouple (docs/model.md §3):
 
 * shoulder: ``theta1 = atan2(w_y, w_x)`` ("front") or that + 180° ("back");
 * elbow: planar two-link problem (``a2`` and ``L3 = hypot(a3, d4)``) in the arm plane;
@@ -159,7 +159,7 @@ def ikine_a(robot: Robot, T: np.ndarray) -> IKSolution:
         ok = np.abs(cb) <= 1.0 + REACH_TOL
         acb = np.arccos(np.clip(cb, -1.0, 1.0))
         for e in range(2):
-            beta = -acb if e == 0 else acb  # "up": beta <= 0 (SPEC §2)
+            beta = -acb if e == 0 else acb  # "up": beta <= 0 (docs/model.md §3)
             th2 = np.arctan2(dh, dr) - np.arctan2(L3 * np.sin(beta), a2 + L3 * np.cos(beta))
             th3 = beta - psi
             R03 = rotz(th1) @ rotx(np.pi / 2) @ rotz(th2 + th3)

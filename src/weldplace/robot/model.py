@@ -142,7 +142,7 @@ class Robot:
         Tool (TCP) pose in the last joint frame [m].
     base : (4, 4)
         Pose of the first joint's reference frame (MDH frame 0) in the robot base frame
-        (on the floor, SPEC §1) [m]; identity by default.
+        (on the floor, docs/model.md §1) [m]; identity by default.
     source : str
         Where the description came from (file path or built-in name).
 

@@ -9,7 +9,7 @@ from weldplace.seams.seam import Seam, check_size, make_seam
 
 DEFAULT_SEAM = "curved-panel"
 DEFAULT_SPACING = 0.005  # m
-#: Fixture of the curved panel: x, y ∈ [−0.45, 0.45] m, z ∈ [0, 0.25] m (SPEC §4).
+#: Fixture of the curved panel: x, y ∈ [−0.45, 0.45] m, z ∈ [0, 0.25] m (docs/model.md §5).
 CURVED_PANEL_FIXTURE = np.array([[-0.45, -0.45, 0.0], [0.45, 0.45, 0.25]])
 
 

@@ -1,4 +1,4 @@
-"""Weld seams: ordered tool poses in the workpiece frame (SPEC §4)."""
+"""Weld seams: ordered tool poses in the workpiece frame (docs/model.md §5)."""
 
 from __future__ import annotations
 

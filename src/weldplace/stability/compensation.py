@@ -1,4 +1,4 @@
-"""Offline feed-forward compensation of the deflection (SPEC §9), batched over poses.
+"""Offline feed-forward compensation of the deflection (docs/model.md §9), batched over poses.
 
 Commanded poses ``T_c`` such that the deflected robot reaches the nominal ``T``: iterate
 ``T_c ← T_c ⊕ (T ⊖ fk(ik(T_c) + Δθ))``, ``Δθ = K⁻¹ Jᵀ W`` recomputed at every iterate
@@ -19,7 +19,7 @@ from weldplace.robot.model import Robot
 from weldplace.stability.deflection import pose_deflection
 from weldplace.stability.indices import PAPER_FORCE, WeldForce
 
-#: convergence: residual position [m] and rotation [rad] at every pose (SPEC §9)
+#: convergence: residual position [m] and rotation [rad] at every pose (docs/model.md §9)
 POSITION_TOL = 1e-6
 ANGLE_TOL_RAD = np.deg2rad(1e-4)
 MAX_ITERATIONS = 10

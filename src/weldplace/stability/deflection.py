@@ -1,4 +1,4 @@
-"""TCP deflection under the welding wrench (SPEC §9, the paper's Eq. 6–7), batched numpy.
+"""TCP deflection under the welding wrench (docs/model.md §9, the paper's Eq. 6–7), batched numpy.
 
 Rigid links, flexible joints: ``Δθ = K⁻¹ Jᵀ W``, ``Δx = J Δθ = C W`` with
 ``C = J K⁻¹ Jᵀ`` (6×6) and the wrench at the TCP in the base frame ``W = [F_b; M_b]``:

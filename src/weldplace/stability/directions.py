@@ -12,7 +12,7 @@ from weldplace.robot.ik import DEFAULT_CONFIGURATION, configuration_index
 from weldplace.robot.model import Robot
 from weldplace.stability.indices import PAPER_FORCE, PoseIndices, WeldForce, pose_indices
 
-#: TCP [m] in the base frame that reproduces the paper's four values (SPEC §3).
+#: TCP [m] in the base frame that reproduces the paper's four values (docs/model.md §4).
 PAPER_TCP = (0.0, -2.0425, 0.7365)
 #: The bench as the paper describes it: 2.1 m in −y, 0.7 m high.
 BENCH_TCP = (0.0, -2.1, 0.7)
@@ -24,7 +24,7 @@ FEEDS = {
 }
 #: Section 3.3 of the paper, at `PAPER_TCP` with `PAPER_FORCE`, no tilt.
 PAPER_S = {"+x": 0.1886, "-x": 0.4832, "+y": 0.1908, "-y": 0.3124}
-#: This model at `BENCH_TCP` (SPEC §3), for comparison.
+#: This model at `BENCH_TCP` (docs/model.md §4), for comparison.
 BENCH_S = {"+x": 0.1844, "-x": 0.4676, "+y": 0.1855, "-y": 0.3011}
 
 
@@ -45,7 +45,7 @@ def feed_directions(
 ) -> list[DirectionResult]:
     """S, L_e and L_a for the four feed directions at ``tcp`` [m], tool axis vertical down.
 
-    ``tilt`` [rad] leans the spindle toward the feed (SPEC §4).
+    ``tilt`` [rad] leans the spindle toward the feed (docs/model.md §5).
     """
     k = configuration_index(configuration)
     feeds = np.array(list(FEEDS.values()))

@@ -1,4 +1,4 @@
-"""Stiffness and vibration-stability indices of a robot pose under a welding force (SPEC §3).
+"""Stiffness and vibration-stability indices of a robot pose under a welding force (model.md §4).
 
 Every function broadcasts over leading dimensions. Internally SI; the two indices that
 the paper reports are returned in its units: ``L_e`` in N/µm, ``L_a`` in m.

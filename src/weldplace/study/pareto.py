@@ -1,4 +1,4 @@
-"""S_P against the largest lateral deviation (SPEC §9): NSGA-II front and rank correlation.
+"""S_P against the largest lateral deviation (docs/model.md §9): NSGA-II front and rank correlation.
 
 The front comes from pymoo's NSGA-II on a vectorised problem (``elementwise=False``): each
 generation's whole population is one batched kernel call, the lean path of

@@ -1,4 +1,4 @@
-"""Statistics of a study (SPEC §6): the paper's figures, plus a test and anytime curves."""
+"""Statistics of a study (docs/model.md §8): the paper's figures, plus a test and anytime curves."""
 
 from __future__ import annotations
 
