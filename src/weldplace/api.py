@@ -13,7 +13,7 @@ object, the one the command of the same name prints from::
 Inputs are checked here with the messages of the command line (one line that names the
 field: ``tilt_deg: must be in [-45, 45] °``), as `InputError` (or another
 `WeldplaceError`); nothing is printed and nothing is written. Units: placements are
-``[x, y, z, A, B, C]`` in m and °, `docs/model.md` §5.
+``[x, y, z, A, B, C]`` in m and °, docs/model.md §6.
 
 ``optimize_placement`` and ``seam_modes`` are not called ``optimize`` and ``modes``
 because ``weldplace.optimize`` and ``weldplace.modes`` are sub-packages: once imported,
