@@ -6,14 +6,13 @@ import pytest
 from tests.helpers import random_q
 from weldplace.cell.obstacles import Box, Cylinder, capsule_reach
 from weldplace.objective.spec import ProblemSpec
-from weldplace.robot.kinematics import fkine_all
 from weldplace.robot.model import load_robot
 
 
 def test_capsule_reach_holds_every_capsule():
     robot = load_robot("fsw-heavy")
     reach = capsule_reach(robot.base, [j.origin for j in robot.joints], robot.tool, robot.capsules)
-    F = fkine_all(robot, random_q(robot, 2000, 5))  # (m, 7, 4, 4): frames 1-6, TCP
+    F = robot.fkine_all(random_q(robot, 2000, 5))  # (m, 7, 4, 4): frames 1-6, TCP
     far = 0.0
     for cap in robot.capsules:
         T = F[:, int(cap[0]) - 1]

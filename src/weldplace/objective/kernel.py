@@ -6,7 +6,7 @@ and SIMD-vectorised over the seam points of each. The algebra is that of
 without branches and without trigonometry where a closed form exists, so that LLVM can
 vectorise the point loop. `weldplace.objective.reference` holds the plain per-pose
 version; the tests tie the two together. Beside S each point gets the TCP deflection under
-the welding wrench (SPEC §9, `tcp_deflection`), from the same joint axes in the same pass.
+the welding wrench (docs/model.md §9, `tcp_deflection`), from the same joint axes in the same pass.
 
 The kernel is specialised to the analytic-IK robot family (`robot.ik.check_ik_family`). Its
 input and output tuples and the rows of its per-point buffer are laid out, in plain Python,
@@ -125,7 +125,7 @@ def _share(z, r, F, M, inv_k):
 
 @njit(cache=True, inline="always")
 def tcp_deflection(axes, arms, F, tx, ty, tz, torque, inv_k):
-    """Linear TCP deflection ``Δx = J K⁻¹ Jᵀ W`` at one pose (SPEC §9, Eq. 6–7).
+    """Linear TCP deflection ``Δx = J K⁻¹ Jᵀ W`` at one pose (docs/model.md §9, Eq. 6–7).
 
     ``axes``, ``arms``: the six joint axes z_i and TCP offsets ``p − o_i`` [m]; ``F`` the
     force [N], ``tx, ty, tz`` the TCP frame's axes, all 3-tuples in one frame; ``torque``
@@ -243,7 +243,7 @@ def solve_points(Rw, tw, inp, cfg, out, dfl=True):
         deficit = acb - 1.0 if acb > 1.0 + REACH_TOL else 0.0
         cb = min(1.0, max(-1.0, cbr))
         sbm = math.sqrt(max(0.0, 1.0 - cb * cb))
-        sbeta = selb * sbm  # the elbow branch is the sign of beta (SPEC §2)
+        sbeta = selb * sbm  # the elbow branch is the sign of beta (docs/model.md §3)
         A, B = a2 + L3 * cb, L3 * sbeta
         iD2 = 1.0 / D2
         c2, s2 = (dr * A + dh * B) * iD2, (dh * A - dr * B) * iD2

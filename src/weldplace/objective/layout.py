@@ -19,7 +19,7 @@ from weldplace.cell.obstacles import obstacle_arrays
 #: rows of the per-point buffer, by name: joint angles [rad], L_e [N/µm], L_a2, L_a3 [m],
 #: S, theta5 [rad], reach deficit |cos β| − 1 (0 where reachable)
 ROWS = ("q1", "q2", "q3", "q4", "q5", "q6", "L_e", "L_a2", "L_a3", "S", "theta5", "deficit")
-# deflection (SPEC §9): TCP deviation in the tool frame [m], its norm [m], tilt error [rad]
+# deflection (docs/model.md §9): TCP deviation in the tool frame [m], its norm [m], tilt error [rad]
 DEV_ROWS = ("dev_feed", "dev_lateral", "dev_plunge", "dev_norm", "tilt_error")
 ROWS = ROWS + DEV_ROWS
 ROW = {name: i for i, name in enumerate(ROWS)}
@@ -64,7 +64,7 @@ class KernelInput(NamedTuple):
     has_base: bool  #: the robot has a base transform (else MDH frame 0 = base frame)
     base_R: np.ndarray  #: (3, 3) rotation of the base frame in MDH frame 0 (inverse base)
     base_t: np.ndarray  #: (3,) its translation
-    torque: float  #: spindle reaction torque about the tool axis [N·m] (SPEC §9)
+    torque: float  #: spindle reaction torque about the tool axis [N·m] (docs/model.md §9)
     #: compute the deflection rows; off only to time the kernel without them (then
     #: `KernelOutput.deviation` is left unwritten and `max_lateral` is NaN)
     deflect: bool

@@ -1,4 +1,4 @@
-"""The natural-frequency section of a report page (SPEC §11): frequencies along the seam,
+"""The natural-frequency section of a report page (docs/model.md §11): frequencies along the seam,
 the margin to the spindle's harmonics, the safe spindle speeds."""
 
 from __future__ import annotations

@@ -14,7 +14,7 @@ from weldplace.report.page import fmt, table
 from weldplace.results.positioner import PositionerFolder
 
 #: what a positioner page says under its title
-NOTE = "Coordinated weld (SPEC §10): positioner axes per seam point maximising S_P = Σ S_i."
+NOTE = "Coordinated weld (model.md §10): positioner axes per seam point maximising S_P = Σ S_i."
 
 
 def positioner_figures(res: PositionerFolder) -> list[tuple[str, str, object]]:
@@ -86,7 +86,7 @@ def positioner_body(res: PositionerFolder, img) -> tuple[str, list[str]]:
         table(["", "S_P", "S_min"], rows),
         *write_figures(res, img),
     ]  # fmt: skip
-    if problem.robot.has_inertia:  # natural frequencies of the coordinated weld (SPEC §11)
+    if problem.robot.has_inertia:  # natural frequencies of the coordinated weld (docs/model.md §11)
         sm = path_modes(problem, res.q, True, doc["configuration"])
         body.append(modes_section(sm, problem.spindle_rpm, img, problem.robot))
     title = f"Positioner linkage: {problem.seam.name} on {doc['positioner']}"
