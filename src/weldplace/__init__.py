@@ -5,7 +5,7 @@ cheap): `load_case`, `spec`, `problem`, `evaluate`, `optimize_placement`, `compe
 `seam_modes`. The model and its conventions: docs/model.md.
 """
 
-__version__ = "0.1.0"
+from weldplace.version import __version__
 
 #: the functions of `weldplace.api` served as ``weldplace.<name>``
 _API = (

@@ -8,8 +8,8 @@ import sys
 
 import click
 
-from weldplace import __version__
 from weldplace.cli import boundary
+from weldplace.version import __version__
 
 #: command name → "module:function"; imported only when the command runs (fast start-up)
 COMMANDS = {

@@ -7,7 +7,6 @@ from pathlib import Path
 import click
 import numpy as np
 
-from weldplace import __version__
 from weldplace.cell.placement import check_placement
 from weldplace.cli.common import (
     POSITIVE,
@@ -21,6 +20,7 @@ from weldplace.files import dump_json
 from weldplace.io import write_csv_atomic, write_text_atomic
 from weldplace.objective.modes import modes_doc, seam_modes, spindle_note
 from weldplace.robot.modes import HARMONICS, N_MODES, RPM_RANGE
+from weldplace.version import __version__
 
 #: default margin between every mode and every spindle harmonic [%]
 DEFAULT_MARGIN_PCT = 10.0

@@ -9,11 +9,11 @@ from pathlib import Path
 import click
 import numpy as np
 
-from weldplace import __version__
 from weldplace.cli.common import check_writable, emit_json, json_option
 from weldplace.io import write_text_atomic
 from weldplace.robot.model import STIFFNESS_RANGE, load_robot
 from weldplace.robot.writer import robot_toml
+from weldplace.version import __version__
 
 
 @click.group(short_help="Robot files from other tools (URDF import).")

@@ -9,8 +9,8 @@ import html
 import io
 from pathlib import Path
 
-from weldplace import __version__
 from weldplace.io import write_bytes_atomic
+from weldplace.version import __version__
 
 CSS = """
 body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;color:#222;line-height:1.4}

@@ -10,11 +10,11 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from weldplace import __version__
 from weldplace.errors import StudyError, WeldplaceError
 from weldplace.files import load_json, sha256_file
 from weldplace.objective.problem import Problem
 from weldplace.objective.spec import ProblemSpec
+from weldplace.version import __version__
 
 HINT = "rerun the optimize or study command that wrote the folder"
 

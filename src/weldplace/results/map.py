@@ -13,7 +13,6 @@ from pathlib import Path
 
 import numpy as np
 
-from weldplace import __version__
 from weldplace.errors import StudyError
 from weldplace.files import json_safe, load_json
 from weldplace.io import check_targets, write_bytes_atomic, write_csv_atomic, write_text_atomic
@@ -21,6 +20,7 @@ from weldplace.objective.spec import ProblemSpec
 from weldplace.objective.workspace import OK_CODE, PLANES, REASONS, WorkspaceMap
 from weldplace.robot.ik import CONFIGURATIONS
 from weldplace.stability.directions import FEEDS
+from weldplace.version import __version__
 
 RESULT_FILE = "map.json"
 TABLE_FILE = "map.csv"

@@ -16,7 +16,6 @@ from pathlib import Path
 
 import numpy as np
 
-from weldplace import __version__
 from weldplace.cell.placement import check_placement, placement_pose
 from weldplace.errors import InputError, StudyError
 from weldplace.files import dump_json, load_json, read_text
@@ -28,6 +27,7 @@ from weldplace.results.common import build_problem, case_fields, record_spec
 from weldplace.robot.controller import convention_doc, model_angles
 from weldplace.robot.ik import CONFIGURATIONS
 from weldplace.stability.indices import pose_indices
+from weldplace.version import __version__
 
 RESULT_FILE = "positioner.json"
 POINTS_FILE = "points.csv"

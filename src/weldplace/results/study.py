@@ -18,7 +18,6 @@ from pathlib import Path
 
 import numpy as np
 
-from weldplace import __version__
 from weldplace.cell.placement import VARIABLES
 from weldplace.errors import StudyError
 from weldplace.files import dump_json, load_json
@@ -26,6 +25,7 @@ from weldplace.io import write_text_atomic
 from weldplace.objective.spec import ProblemSpec
 from weldplace.results.common import HINT, load_record, record_problem
 from weldplace.results.run import RECORD_KEYS, load_run_record, malformed_fields
+from weldplace.version import __version__
 
 PLAN_FILE = "study.json"
 STATS_FILE = "stats.json"

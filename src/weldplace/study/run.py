@@ -7,12 +7,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from weldplace import __version__
 from weldplace.objective.problem import STABILITY, Evaluation, Problem
 from weldplace.optimize import make as make_optimizer
 from weldplace.optimize.base import OptimizeResult
 from weldplace.optimize.multistart import AGREEMENT_TOL, agreement
 from weldplace.robot.ik import CONFIGURATIONS
+from weldplace.version import __version__
 
 DEFAULT_METHOD = "multistart"
 PAPER_BUDGET = 25_000  # N · G_k = 50 × 500

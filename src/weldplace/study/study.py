@@ -32,7 +32,6 @@ from pathlib import Path
 
 import numpy as np
 
-from weldplace import __version__
 from weldplace.case.file import Case, write_case_folder
 from weldplace.errors import InputError, Interrupted, RunError, StudyError
 from weldplace.files import dump_json, load_json
@@ -42,6 +41,7 @@ from weldplace.objective.spec import ProblemSpec
 from weldplace.results import study as files
 from weldplace.study.run import PAPER_BUDGET, make_optimizer, optimize_placement
 from weldplace.study.stats import study_stats
+from weldplace.version import __version__
 
 
 def run_seed(base_seed: int, method: str, run: int) -> int:
