@@ -62,7 +62,8 @@ def predicted_modes(path) -> dict:
             spec = record_spec(path, doc, _RERUN)
         except StudyError as exc:
             raise InputError(f"{path}: problem: missing or damaged ({exc})") from None
-        sm = seam_modes(build_problem(path, spec, _RERUN), np.asarray(P, dtype=float))
+        problem = build_problem(path, spec, _RERUN)
+        sm = seam_modes(problem, np.asarray(P, dtype=float), where=f"{path}: placement")
         f_min, f_max = np.nanmin(sm.f, axis=0).tolist(), np.nanmax(sm.f, axis=0).tolist()
     _check_frequencies(path, f_min, f_max)
     return {"f_min_hz": f_min, "f_max_hz": f_max, "placement": P, "source": str(path)}
