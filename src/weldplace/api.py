@@ -36,7 +36,7 @@ from weldplace.objective.compensate import CompensatedPath, compensate_placement
 from weldplace.objective.modes import SeamModes
 from weldplace.objective.modes import seam_modes as _seam_modes
 from weldplace.objective.problem import Evaluation, Problem
-from weldplace.objective.spec import ProblemSpec
+from weldplace.objective.spec import FIELDS, ProblemSpec
 from weldplace.optimize.settings import coerce
 from weldplace.stability.compensation import MAX_ITERATIONS
 from weldplace.stability.indices import check_force
@@ -101,6 +101,12 @@ def check_spec(s: ProblemSpec) -> ProblemSpec:
         ):
             raise InputError(f"{name}: must be a finite number or None, got {v!r}")
     check_force(s.F_d, s.F_r, s.F_l)
+    for f in FIELDS:  # the one check per field that case files and options pass
+        if f.attr is None:
+            continue
+        what = f.problem(f.canonical(getattr(s, f.attr)))
+        if what is not None:
+            raise InputError(f"{f.attr}: {what}")
     Bounds(s.lower, s.upper)  # InputError naming the variable
     check_case(Case(problem=s), _SpecFailure())
     return s

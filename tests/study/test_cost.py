@@ -66,8 +66,8 @@ def test_check_cost_refuses_past_the_cap_only():
 @pytest.mark.parametrize(
     "args, option",
     [
-        (["optimize", "--method", "de", "--budget", "1000000000000"], "--budget"),
-        (["optimize", "--method", "random", "--budget", "1000000000000"], "--budget"),
+        (["optimize", "--method", "de", "--budget", "1000000000"], "--budget"),
+        (["optimize", "--method", "random", "--budget", "1000000000"], "--budget"),
         (["study", "--runs", "10000", "--budget", "1000000000", "--jobs", "1"], "--runs"),
         (["pareto", "--pop", "10000", "--generations", "100000", "--no-extremes"], "--pop"),
     ],
