@@ -79,6 +79,8 @@ def load_case(path: str | Path) -> Case:
     ``seed``, ``budget`` and ``settings``. Paths inside are relative to the file. Raises
     `CaseFileError` naming the file, section and key.
     """
+    if not isinstance(path, str | Path):
+        raise InputError(f"path: must be a case file's path (str or Path), got {path!r}")
     return read_case(path)
 
 
@@ -211,6 +213,8 @@ def optimize_placement(
         raise InputError(f"budget: must be an integer >= 1, got {budget!r}")
     if settings is None:
         settings = c.settings if c is not None and c.method == method else {}
+    if not isinstance(settings, dict):
+        raise InputError(f"settings: must be a dict of setting = value, got {settings!r}")
     opts = coerce(method, settings, "settings")
     return _optimize_placement(problem(case), method, int(seed), budget, opts)
 

@@ -209,8 +209,19 @@ def _obstacles(r: _Reader, cell: dict) -> tuple:
 
 def check_case(case: Case, r: _Reader) -> None:
     """What no single field's range says, refused with the file and key: the force's
-    size, unique obstacle names, the method's settings."""
+    size, unique obstacle names, the method's settings; and every field's own check
+    again, so that a `ProblemSpec` made in code (`weldplace.spec`) or read back from a
+    results file gets the case file's refusals."""
     s = case.problem
+    for name, flds in SECTIONS.items():
+        if name == "optimizer":
+            continue
+        for f in flds:
+            if not f.attr or f.kind == "bounds" or not hasattr(s, f.attr):
+                continue
+            what = _field_problem(f, getattr(s, f.attr))
+            if what is not None:
+                raise r.fail(f.where, what)
     norm = math.hypot(s.F_d, s.F_r, s.F_l)
     if not FORCE_RANGE[0] <= norm <= FORCE_RANGE[1]:
         raise r.fail("[force]", f"|F| must lie in [{FORCE_RANGE[0]:g}, {FORCE_RANGE[1]:g}] N")
@@ -221,6 +232,20 @@ def check_case(case: Case, r: _Reader) -> None:
         coerce(case.method, case.settings, f"{r.path}: [optimizer.settings]")
     except WeldplaceError as exc:
         raise CaseFileError(str(exc)) from None
+
+
+_KIND_TYPES = {"str": str, "bool": bool, "int": int, "float": int | float}
+
+
+def _field_problem(f, v) -> str | None:
+    """`Field.problem` of a value that may not be of the field's kind yet."""
+    kind = _KIND_TYPES.get(f.kind)
+    if v is not None and kind is not None:
+        wrong = not isinstance(v, kind) or (f.kind in ("int", "float") and isinstance(v, bool))
+        if wrong:
+            noun = {"str": "a string", "bool": "true or false", "int": "an integer"}
+            return f"must be {noun.get(f.kind, 'a number')}, got {v!r}"
+    return f.problem(v)
 
 
 def _toml(v) -> str:

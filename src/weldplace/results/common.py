@@ -8,8 +8,12 @@ A damaged file is a one-line `StudyError` naming it and the command that rewrite
 from __future__ import annotations
 
 import math
+from dataclasses import fields
 from pathlib import Path
 
+from weldplace.case.file import Case, check_case
+from weldplace.case.schema import SECTIONS
+from weldplace.cell.placement import Bounds
 from weldplace.errors import StudyError, WeldplaceError
 from weldplace.files import load_json, sha256_file
 from weldplace.objective.problem import Problem
@@ -67,8 +71,37 @@ def record_spec(path: Path, doc: dict, hint: str = HINT) -> ProblemSpec:
         spec = ProblemSpec.from_dict(doc["problem"])
     except (KeyError, TypeError, ValueError, AttributeError) as exc:
         raise StudyError(f"{path}: damaged problem: {exc}", hint) from None
+    _check_recorded(path, spec, hint)
     check_inputs(path, doc.get("inputs"), hint)
     return spec
+
+
+class _RecordFailure:
+    """`case.file.check_case` reports through ``fail``: here naming the results file and
+    the ``problem`` field an edit spoiled."""
+
+    def __init__(self, path: Path, hint: str):
+        self.path, self.hint = path, hint
+
+    def fail(self, where: str, what: str) -> StudyError:
+        key = where.rsplit(" ", 1)[-1].strip("[]")
+        attr = {f"[{s}] {f.key}": f.attr for s, fl in SECTIONS.items() for f in fl}.get(where)
+        return StudyError(f"{self.path}: damaged problem: {attr or key}: {what}", self.hint)
+
+
+def _check_recorded(path: Path, spec: ProblemSpec, hint: str) -> None:
+    """Refuse a recorded case whose values its command would have refused (an edited
+    result.json: ``tilt_deg = 99``), naming the file and the field."""
+    for f in fields(ProblemSpec):
+        v = getattr(spec, f.name)
+        if isinstance(f.default, float) and not finite(v):
+            raise StudyError(f"{path}: damaged problem: {f.name}: must be a finite number, "
+                             f"got {v!r}", hint)  # fmt: skip
+    try:
+        Bounds(tuple(spec.lower), tuple(spec.upper))
+    except WeldplaceError as exc:
+        raise StudyError(f"{path}: damaged problem: {exc}", hint) from None
+    check_case(Case(problem=spec), _RecordFailure(path, hint))
 
 
 def build_problem(path: Path, spec: ProblemSpec, hint: str = HINT) -> Problem:
