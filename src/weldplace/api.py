@@ -36,7 +36,7 @@ from weldplace.objective.compensate import CompensatedPath, compensate_placement
 from weldplace.objective.modes import SeamModes
 from weldplace.objective.modes import seam_modes as _seam_modes
 from weldplace.objective.problem import Evaluation, Problem
-from weldplace.objective.spec import FIELDS, ProblemSpec
+from weldplace.objective.spec import ProblemSpec
 from weldplace.optimize.settings import coerce
 from weldplace.stability.compensation import MAX_ITERATIONS
 from weldplace.stability.indices import check_force
@@ -79,6 +79,8 @@ def load_case(path: str | Path) -> Case:
     ``seed``, ``budget`` and ``settings``. Paths inside are relative to the file. Raises
     `CaseFileError` naming the file, section and key.
     """
+    if not isinstance(path, str | Path):
+        raise InputError(f"path: must be a case file's path (str or Path), got {path!r}")
     return read_case(path)
 
 
@@ -101,12 +103,6 @@ def check_spec(s: ProblemSpec) -> ProblemSpec:
         ):
             raise InputError(f"{name}: must be a finite number or None, got {v!r}")
     check_force(s.F_d, s.F_r, s.F_l)
-    for f in FIELDS:  # the one check per field that case files and options pass
-        if f.attr is None:
-            continue
-        what = f.problem(f.canonical(getattr(s, f.attr)))
-        if what is not None:
-            raise InputError(f"{f.attr}: {what}")
     Bounds(s.lower, s.upper)  # InputError naming the variable
     check_case(Case(problem=s), _SpecFailure())
     return s
@@ -217,6 +213,8 @@ def optimize_placement(
         raise InputError(f"budget: must be an integer >= 1, got {budget!r}")
     if settings is None:
         settings = c.settings if c is not None and c.method == method else {}
+    if not isinstance(settings, dict):
+        raise InputError(f"settings: must be a dict of setting = value, got {settings!r}")
     opts = coerce(method, settings, "settings")
     return _optimize_placement(problem(case), method, int(seed), budget, opts)
 

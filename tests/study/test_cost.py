@@ -66,10 +66,27 @@ def test_check_cost_refuses_past_the_cap_only():
 @pytest.mark.parametrize(
     "args, option",
     [
-        (["optimize", "--method", "de", "--budget", "1000000000"], "--budget"),
-        (["optimize", "--method", "random", "--budget", "1000000000"], "--budget"),
+        # at 0.5 mm (1,580 seam points) these are days even on a machine 10× this one's
+        # speed: an estimate under the cap would start the run itself
+        (["optimize", "--method", "de", "--budget", "1000000000", "--spacing", "0.5"], "--budget"),
+        (
+            ["optimize", "--method", "random", "--budget", "1000000000", "--spacing", "0.5"],
+            "--budget",
+        ),
         (["study", "--runs", "10000", "--budget", "1000000000", "--jobs", "1"], "--runs"),
-        (["pareto", "--pop", "10000", "--generations", "100000", "--no-extremes"], "--pop"),
+        (
+            [
+                "pareto",
+                "--pop",
+                "10000",
+                "--generations",
+                "100000",
+                "--no-extremes",
+                "--spacing",
+                "0.5",
+            ],
+            "--pop",
+        ),
     ],
 )
 def test_huge_request_refused_with_nothing_written(tmp_path, args, option):
