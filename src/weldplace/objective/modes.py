@@ -7,9 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from weldplace.errors import InputError
-from weldplace.files import load_json
 from weldplace.objective.problem import Problem
-from weldplace.objective.spec import ProblemSpec
 from weldplace.robot.dynamics import link_inertials
 from weldplace.robot.ik import CONFIGURATIONS
 from weldplace.robot.modes import (
@@ -162,44 +160,4 @@ def modes_doc(
         "rpm_safe": bool(pct[worst] >= margin_pct),
         "safe_rpm": bands,
         "points": points,
-    }
-
-
-def predicted_modes(path) -> dict:
-    """The predicted modes of a placement from a results file: ``modes.json`` of
-    `weldplace modes`, or ``result.json`` of `weldplace optimize` (recomputed from its
-    placement and case). Returns ``{"f_min_hz", "f_max_hz", "placement", "source"}``."""
-    doc = load_json(path, InputError, "results file")
-    if not isinstance(doc, dict) or "placement" not in doc:
-        raise InputError(
-            f"{path}: not a weldplace results file (no placement)",
-            "give modes.json of 'weldplace modes --out' or result.json of 'weldplace optimize'",
-        )
-    P = doc["placement"]
-    if not (isinstance(P, list) and len(P) == 6 and all(
-            isinstance(v, int | float) and not isinstance(v, bool) and np.isfinite(v)
-            for v in P)):  # fmt: skip
-        raise InputError(f"{path}: placement: must be 6 finite numbers [m, °], got {P!r}")
-    if "f_min_hz" in doc and "f_max_hz" in doc:
-        f_min, f_max = doc["f_min_hz"], doc["f_max_hz"]
-    else:
-        try:
-            spec = ProblemSpec.from_dict(doc["problem"])
-        except (KeyError, TypeError) as exc:
-            raise InputError(f"{path}: problem: missing or damaged ({exc})") from None
-        sm = seam_modes(spec.build(), np.asarray(P, dtype=float), where=f"{path}: placement")
-        f_min, f_max = np.nanmin(sm.f, axis=0).tolist(), np.nanmax(sm.f, axis=0).tolist()
-    ok = (
-        isinstance(f_min, list)
-        and isinstance(f_max, list)
-        and all(isinstance(v, int | float) and np.isfinite(v) for v in [*f_min, *f_max])
-        and len(f_min) == len(f_max)
-    )
-    if not ok:
-        raise InputError(f"{path}: f_min_hz / f_max_hz: must be lists of numbers")
-    return {
-        "f_min_hz": f_min,
-        "f_max_hz": f_max,
-        "placement": P,
-        "source": str(path),
     }

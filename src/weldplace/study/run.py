@@ -9,7 +9,7 @@ import numpy as np
 
 from weldplace.objective.problem import STABILITY, Evaluation, Problem
 from weldplace.optimize import make as make_optimizer
-from weldplace.optimize.base import OptimizeResult
+from weldplace.optimize.base import OptimizeResult, deb_feasible
 from weldplace.optimize.multistart import AGREEMENT_TOL, agreement
 from weldplace.robot.ik import CONFIGURATIONS
 from weldplace.version import __version__
@@ -21,19 +21,14 @@ PAPER_BUDGET = 25_000  # N · G_k = 50 × 500
 def s_p_of(fitness) -> float | None:
     """S_P of a Deb fitness value: ``−f`` where feasible (f ≤ 0), else None."""
     f = float(fitness)
-    return -f if feasible_fitness(f) else None
+    return -f if deb_feasible(f) else None
 
 
 def deviation_of(fitness) -> float | None:
     """Largest lateral deviation [mm] of a deviation-objective fitness ``−1/dev [1/m]``
     (`Evaluation.objective_fitness`) where feasible, else None."""
     f = float(fitness)
-    return -1e3 / f if feasible_fitness(f) and f < 0.0 else None
-
-
-def feasible_fitness(fitness: float) -> bool:
-    """Whether a Deb fitness value (`Evaluation.fitness`) belongs to a feasible placement."""
-    return float(fitness) <= 0.0
+    return -1e3 / f if deb_feasible(f) and f < 0.0 else None
 
 
 @dataclass
