@@ -137,6 +137,71 @@ def _in_frame(R, t, c, p):
 
 
 @njit(cache=True, inline="always")
+def capsule_ends(frames, caps, k):
+    """The end points (tuples, base frame [m]) of capsule ``k`` of ``caps`` placed by
+    ``frames`` (its frame's rows 0-2)."""
+    f = int(caps[k, 0])
+    pa = (caps[k, 1], caps[k, 2], caps[k, 3])
+    pb = (caps[k, 4], caps[k, 5], caps[k, 6])
+    a0 = frames[f, 0, 0] * pa[0] + frames[f, 0, 1] * pa[1] + frames[f, 0, 2] * pa[2]
+    a1 = frames[f, 1, 0] * pa[0] + frames[f, 1, 1] * pa[1] + frames[f, 1, 2] * pa[2]
+    a2 = frames[f, 2, 0] * pa[0] + frames[f, 2, 1] * pa[1] + frames[f, 2, 2] * pa[2]
+    b0 = frames[f, 0, 0] * pb[0] + frames[f, 0, 1] * pb[1] + frames[f, 0, 2] * pb[2]
+    b1 = frames[f, 1, 0] * pb[0] + frames[f, 1, 1] * pb[1] + frames[f, 1, 2] * pb[2]
+    b2 = frames[f, 2, 0] * pb[0] + frames[f, 2, 1] * pb[1] + frames[f, 2, 2] * pb[2]
+    a = (a0 + frames[f, 0, 3], a1 + frames[f, 1, 3], a2 + frames[f, 2, 3])
+    b = (b0 + frames[f, 0, 3], b1 + frames[f, 1, 3], b2 + frames[f, 2, 3])
+    return a, b
+
+
+@njit(cache=True, inline="always")
+def capsule_clearance(
+    a, b, r, f, Rf, tf, half, centre_f, has_box, boxes, cyls, spheres, best, code, br
+):
+    """``(best, code)`` updated with the clearance [m] of one capsule (ends ``a``, ``b``:
+    tuples in the base frame, radius ``r``, link frame ``f``) to the fixture, the obstacles
+    and the floor, where below ``best``; arguments as `point_clearance`'s. A target whose
+    bounding sphere or box clears the capsule by ``best`` or more is skipped."""
+    nb = boxes.shape[0]
+    c = min(a[2], b[2]) - r  # floor
+    if c < best:
+        best, code = c, f + TARGET_STRIDE * FLOOR
+    mx, my, mz = 0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])
+    reach = 0.5 * math.sqrt((b[0] - a[0]) ** 2 + (b[1] - a[1]) ** 2 + (b[2] - a[2]) ** 2) + r
+    for t in range(spheres.shape[0]):
+        gap = math.sqrt(
+            (mx - spheres[t, 0]) ** 2 + (my - spheres[t, 1]) ** 2 + (mz - spheres[t, 2]) ** 2
+        )
+        if gap - spheres[t, 3] - reach >= best:
+            continue
+        if t == 0:
+            if not has_box:
+                continue
+            la, lb, h = _in_frame(Rf, tf, centre_f, a), _in_frame(Rf, tf, centre_f, b), half
+        elif t - 1 < nb:
+            j = t - 1
+            cs, sn = boxes[j, 6], boxes[j, 7]
+            R = ((cs, -sn, 0.0), (sn, cs, 0.0), (0.0, 0.0, 1.0))
+            o = (boxes[j, 3], boxes[j, 4], boxes[j, 5])
+            la, lb = _rotated(R, o, a), _rotated(R, o, b)
+            h = (boxes[j, 0], boxes[j, 1], boxes[j, 2])
+        else:
+            j = t - 1 - nb
+            la = (a[0] - cyls[j, 0], a[1] - cyls[j, 1], a[2] - cyls[j, 2])
+            lb = (b[0] - cyls[j, 0], b[1] - cyls[j, 1], b[2] - cyls[j, 2])
+            c = segment_cylinder(la, lb, cyls[j, 3], cyls[j, 4]) - r
+            if c < best:
+                best, code = c, f + TARGET_STRIDE * (FIRST_OBSTACLE + t - 1)
+            continue
+        if _aabb_gap(la, lb, h) - r >= best:
+            continue
+        c = segment_box(la, lb, h, br) - r
+        if c < best:
+            best, code = c, f + TARGET_STRIDE * (FIXTURE if t == 0 else FIRST_OBSTACLE + t - 1)
+    return best, code
+
+
+@njit(cache=True, inline="always")
 def point_clearance(
     frames, caps, Rf, tf, half, centre_f, has_box, boxes, cyls, spheres, cutoff, br
 ):
@@ -151,58 +216,15 @@ def point_clearance(
     ``spheres (1 + nb + nc, 4)``: bounding spheres (centre, radius) of fixture and
     obstacles in the base frame; a capsule whose own sphere clears one by more than the
     best clearance so far cannot be nearer, and is skipped; so is a box whose distance to
-    the capsule's bounding box already is.
+    the capsule's bounding box already is (`capsule_clearance`).
     """
     best, code = cutoff, -1
-    nb = boxes.shape[0]
     for k in range(caps.shape[0]):
-        f = int(caps[k, 0])
-        pa = (caps[k, 1], caps[k, 2], caps[k, 3])
-        pb = (caps[k, 4], caps[k, 5], caps[k, 6])
-        a0 = frames[f, 0, 0] * pa[0] + frames[f, 0, 1] * pa[1] + frames[f, 0, 2] * pa[2]
-        a1 = frames[f, 1, 0] * pa[0] + frames[f, 1, 1] * pa[1] + frames[f, 1, 2] * pa[2]
-        a2 = frames[f, 2, 0] * pa[0] + frames[f, 2, 1] * pa[1] + frames[f, 2, 2] * pa[2]
-        b0 = frames[f, 0, 0] * pb[0] + frames[f, 0, 1] * pb[1] + frames[f, 0, 2] * pb[2]
-        b1 = frames[f, 1, 0] * pb[0] + frames[f, 1, 1] * pb[1] + frames[f, 1, 2] * pb[2]
-        b2 = frames[f, 2, 0] * pb[0] + frames[f, 2, 1] * pb[1] + frames[f, 2, 2] * pb[2]
-        a = (a0 + frames[f, 0, 3], a1 + frames[f, 1, 3], a2 + frames[f, 2, 3])
-        b = (b0 + frames[f, 0, 3], b1 + frames[f, 1, 3], b2 + frames[f, 2, 3])
-        r = caps[k, 7]
-        c = min(a[2], b[2]) - r  # floor
-        if c < best:
-            best, code = c, f + TARGET_STRIDE * FLOOR
-        mx, my, mz = 0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])
-        reach = 0.5 * math.sqrt((b[0] - a[0]) ** 2 + (b[1] - a[1]) ** 2 + (b[2] - a[2]) ** 2) + r
-        for t in range(spheres.shape[0]):
-            gap = math.sqrt(
-                (mx - spheres[t, 0]) ** 2 + (my - spheres[t, 1]) ** 2 + (mz - spheres[t, 2]) ** 2
-            )
-            if gap - spheres[t, 3] - reach >= best:
-                continue
-            if t == 0:
-                if not has_box:
-                    continue
-                la, lb, h = _in_frame(Rf, tf, centre_f, a), _in_frame(Rf, tf, centre_f, b), half
-            elif t - 1 < nb:
-                j = t - 1
-                cs, sn = boxes[j, 6], boxes[j, 7]
-                R = ((cs, -sn, 0.0), (sn, cs, 0.0), (0.0, 0.0, 1.0))
-                o = (boxes[j, 3], boxes[j, 4], boxes[j, 5])
-                la, lb = _rotated(R, o, a), _rotated(R, o, b)
-                h = (boxes[j, 0], boxes[j, 1], boxes[j, 2])
-            else:
-                j = t - 1 - nb
-                la = (a[0] - cyls[j, 0], a[1] - cyls[j, 1], a[2] - cyls[j, 2])
-                lb = (b[0] - cyls[j, 0], b[1] - cyls[j, 1], b[2] - cyls[j, 2])
-                c = segment_cylinder(la, lb, cyls[j, 3], cyls[j, 4]) - r
-                if c < best:
-                    best, code = c, f + TARGET_STRIDE * (FIRST_OBSTACLE + t - 1)
-                continue
-            if _aabb_gap(la, lb, h) - r >= best:
-                continue
-            c = segment_box(la, lb, h, br) - r
-            if c < best:
-                best, code = c, f + TARGET_STRIDE * (FIXTURE if t == 0 else FIRST_OBSTACLE + t - 1)
+        a, b = capsule_ends(frames, caps, k)
+        best, code = capsule_clearance(
+            a, b, caps[k, 7], int(caps[k, 0]), Rf, tf, half, centre_f, has_box, boxes, cyls,
+            spheres, best, code, br,
+        )  # fmt: skip
     return best, code
 
 

@@ -50,22 +50,6 @@ def _mark(code, joint, amount, i, kind, j, value):
 
 
 @njit(cache=True, inline="always")
-def second_difference(row, reach, i):
-    """``|row[i-1] − 2 row[i] + row[i+1]|`` where all three points are reachable, else 0."""
-    n = row.shape[0]
-    if i < 1 or i > n - 2 or not (reach[i - 1] and reach[i] and reach[i + 1]):
-        return 0.0
-    return abs(row[i - 1] - 2.0 * row[i] + row[i + 1])
-
-
-@njit(cache=True, inline="always")
-def curvature(row, reach, i):
-    """The bound K on ``|q''|`` along segment ``i → i+1`` (per step²): `CURVE` × the larger
-    second difference at its two ends."""
-    return CURVE * max(second_difference(row, reach, i), second_difference(row, reach, i + 1))
-
-
-@njit(cache=True, inline="always")
 def envelope(a, b, K):
     """Largest value on ``s ∈ [0, 1]`` of a path from ``a`` to ``b`` whose second derivative
     is at most ``K`` in size: ``max_s a + (b − a)·s + K·s(1 − s)/2`` (above ``max(a, b)``
@@ -77,7 +61,7 @@ def envelope(a, b, K):
     return a + d * s + 0.5 * K * s * (1.0 - s)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def segment_limits(buf, q_lo, q_hi, beta0, code, joint, amount, excess):
     """Joint limits and reach along every segment whose two ends are otherwise fine.
 
@@ -86,20 +70,28 @@ def segment_limits(buf, q_lo, q_hi, beta0, code, joint, amount, excess):
     ψ). A joint whose envelope over a segment passes its limit is a `LIMIT` at the end
     nearer to it (``amount`` the excess [rad]); an elbow whose ``cos β`` may pass ±1 an
     `UNREACHABLE` (``amount`` by how much, like the reach deficit). Codes as in the kernel.
+
+    The bound on a segment's curvature is `CURVE` × the larger of the second differences
+    ``|x[i−1] − 2 x[i] + x[i+1]|`` at its two ends (0 at a point whose neighbours are not
+    all reachable), computed once per point: rows 0-5 the joints, row 6 ``cos β``. No array
+    views in the loops (their reference counting cost 7× the arithmetic).
     """
     n = buf.shape[1]
-    reach = np.empty(n, dtype=np.bool_)
     cb = np.empty(n)
     for i in range(n):
-        reach[i] = buf[ROW_DEFICIT, i] == 0.0
         cb[i] = math.cos(buf[ROW_Q + 2, i] + beta0)
-    bad = np.zeros(n, dtype=np.bool_)
-    for i in range(n):
-        bad[i] = code[i] != OK
+    sd = np.zeros((7, n))
+    for i in range(1, n - 1):
+        if buf[ROW_DEFICIT, i - 1] == 0.0 and buf[ROW_DEFICIT, i] == 0.0:
+            if buf[ROW_DEFICIT, i + 1] == 0.0:
+                for j in range(6):
+                    r = ROW_Q + j
+                    sd[j, i] = abs(buf[r, i - 1] - 2.0 * buf[r, i] + buf[r, i + 1])
+                sd[6, i] = abs(cb[i - 1] - 2.0 * cb[i] + cb[i + 1])
     for i in range(n - 1):
-        if bad[i] or bad[i + 1]:
+        if code[i] != OK or code[i + 1] != OK:
             continue
-        K = curvature(cb, reach, i)
+        K = CURVE * max(sd[6, i], sd[6, i + 1])
         over = envelope(cb[i], cb[i + 1], K) - 1.0
         under = -1.0 + envelope(-cb[i], -cb[i + 1], K)
         worst = max(over, under)
@@ -109,13 +101,13 @@ def segment_limits(buf, q_lo, q_hi, beta0, code, joint, amount, excess):
             excess[at] += worst
             continue
         for j in range(6):
-            row = buf[ROW_Q + j]
-            K = curvature(row, reach, i)
-            hi = envelope(row[i], row[i + 1], K) - q_hi[j]
-            lo = q_lo[j] + envelope(-row[i], -row[i + 1], K)
+            qa, qb = buf[ROW_Q + j, i], buf[ROW_Q + j, i + 1]
+            K = CURVE * max(sd[j, i], sd[j, i + 1])
+            hi = envelope(qa, qb, K) - q_hi[j]
+            lo = q_lo[j] + envelope(-qa, -qb, K)
             worst = max(hi, lo)
             if worst > ANGLE_TOL:
-                at = i if (row[i] > row[i + 1]) == (hi >= lo) else i + 1
+                at = i if (qa > qb) == (hi >= lo) else i + 1
                 _mark(code, joint, amount, at, LIMIT, j, worst)
                 excess[at] += worst
                 break
@@ -159,7 +151,7 @@ def bend(ends, ok, i, m):
     return CURVE * max(_bend_at(ends, ok, i, m), _bend_at(ends, ok, i + 1, m)) / 8.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def collide(buf, Rf, tf, inp, code, joint, amount, excess):
     """`kernel.collide` at the points and along the segments between them, capsule by
     capsule.
@@ -167,7 +159,9 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
     At every point otherwise fine, a clearance below ``inp.margin`` is a `COLLISION` as in
     the kernel; along a segment between two such points, a capsule whose
     `segment_clearance` falls below it is a `COLLISION` at the end where that capsule is
-    nearer (``amount`` the bound [m]).
+    nearer (``amount`` the bound [m]). The link frames are computed once per point; each
+    capsule's clearance (`collision.capsule_clearance`) is wanted only below the margin plus
+    what its segments need (``need``): its search stops there.
     """
     n = buf.shape[1]
     k = inp.caps.shape[0]
@@ -194,20 +188,10 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
             continue
         collision.link_frames(sq, cq, i, inp.origins, inp.tool, inp.n_frames, frames, A)
         for m in range(k):
-            f = int(inp.caps[m, 0])
+            pa, pb = collision.capsule_ends(frames, inp.caps, m)
             for r in range(3):
-                ends[i, m, r] = (
-                    frames[f, r, 0] * inp.caps[m, 1]
-                    + frames[f, r, 1] * inp.caps[m, 2]
-                    + frames[f, r, 2] * inp.caps[m, 3]
-                    + frames[f, r, 3]
-                )
-                ends[i, m, 3 + r] = (
-                    frames[f, r, 0] * inp.caps[m, 4]
-                    + frames[f, r, 1] * inp.caps[m, 5]
-                    + frames[f, r, 2] * inp.caps[m, 6]
-                    + frames[f, r, 3]
-                )
+                ends[i, m, r] = pa[r]
+                ends[i, m, 3 + r] = pb[r]
     checked = np.zeros(n, dtype=np.bool_)  # segment i → i+1 checked
     move = np.zeros((n, k))  # per segment and capsule: D and dev [m]
     dev = np.zeros((n, k))
@@ -232,12 +216,14 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
     for i in range(n):
         if code[i] != OK:
             continue
-        collision.link_frames(sq, cq, i, inp.origins, inp.tool, inp.n_frames, frames, A)
         best, bw = np.inf, -1
         for m in range(k):
-            c, w = collision.point_clearance(
-                frames, inp.caps[m : m + 1], Rf, tf, half, centre, inp.has_box, inp.boxes,
-                inp.cyls, spheres, inp.margin + need[i, m], br,
+            cut = inp.margin + need[i, m]
+            pa = (ends[i, m, 0], ends[i, m, 1], ends[i, m, 2])
+            pb = (ends[i, m, 3], ends[i, m, 4], ends[i, m, 5])
+            c, w = collision.capsule_clearance(
+                pa, pb, inp.caps[m, 7], int(inp.caps[m, 0]), Rf, tf, half, centre,
+                inp.has_box, inp.boxes, inp.cyls, spheres, cut, -1, br,
             )  # fmt: skip
             clear[i, m] = c
             what[i, m] = w

@@ -291,11 +291,15 @@ class Problem:
         gap = (self.seam.n - 1) / (seam.n - 1)
         return replace(self, seam=seam, max_step_deg=min(self.max_step_deg * gap, 120.0))
 
-    def evaluate(self, P: np.ndarray, keep_points: bool = True) -> Evaluation:
+    def evaluate(
+        self, P: np.ndarray, keep_points: bool = True, deflection: bool = True
+    ) -> Evaluation:
         """Evaluate placements ``P : (m, 6)`` or ``(6,)`` [m, m, m, °, °, °].
 
         Without ``keep_points`` the per-point arrays of the result are None (the lean path
         of `fitness`); either way memory stays bounded (`CHUNK_BYTES`, `MAX_TABLE_BYTES`).
+        Without ``deflection`` the kernel skips the deflection (docs/model.md §9): the
+        deviation fields are NaN, everything else is the same to the bit.
         """
         P = np.ascontiguousarray(np.atleast_2d(np.asarray(P, dtype=float)))
         if P.ndim != 2 or P.shape[1] != 6:
@@ -304,7 +308,7 @@ class Problem:
             raise InputError("placements must be finite numbers")
         out = layout.allocate(len(P), self.seam.n, self._rows(len(P), keep_points))
         freq = (np.zeros(len(P), np.int64), np.zeros(len(P)))
-        self._kernel(P, out, keep_points, freq)
+        self._kernel(P, out, keep_points, freq, deflection)
         cellv, n_fail = out.cell_violation, out.n_fail
         cell_bad = cellv > CELL_TOL
         feasible = (n_fail == 0) & ~cell_bad & (freq[0] == 0)
@@ -346,7 +350,8 @@ class Problem:
 
         Keeps no per-point arrays: memory is one chunk's, whatever the population."""
         if not self.robust:
-            return self.evaluate(P, keep_points=False).objective_fitness(self.objective)
+            lean = self.evaluate(P, keep_points=False, deflection=self.objective == DEVIATION)
+            return lean.objective_fitness(self.objective)
         return self._robust(np.atleast_2d(np.asarray(P, dtype=float)))[0]
 
     def robust_feasible(self, P: np.ndarray) -> np.ndarray:
@@ -354,7 +359,7 @@ class Problem:
         over the whole tolerance box; the nominal feasibility where the tolerance is zero."""
         P = np.atleast_2d(np.asarray(P, dtype=float))
         if not self.robust:
-            return self.evaluate(P, keep_points=False).feasible
+            return self.evaluate(P, keep_points=False, deflection=False).feasible
         return self._robust(P)[1]
 
     @property
@@ -400,7 +405,9 @@ class Problem:
             )
         return m
 
-    def _kernel(self, P, out: layout.KernelOutput, keep_points: bool, freq) -> None:
+    def _kernel(
+        self, P, out: layout.KernelOutput, keep_points: bool, freq, deflection: bool = True
+    ) -> None:
         """The compiled kernel over ``P`` in chunks of placements whose per-point arrays
         stay under `CHUNK_BYTES`; ``out`` holds per-point rows for all, or one chunk reused.
         With a frequency margin, ``freq`` (count, shortfall) gets its violations."""
@@ -408,6 +415,8 @@ class Problem:
         chunk = max(1, CHUNK_BYTES // (n * POINT_BYTES))
         culled = self._culled if self._culled is not None and self._inside_cull(P) else None
         inp = self._input if culled is None else culled[0]
+        if not deflection:
+            inp = inp._replace(deflect=False)
         for a in range(0, m, chunk):
             b = min(m, a + chunk)
             rows = slice(a, b) if keep_points else slice(0, b - a)

@@ -4,13 +4,12 @@ A placement ``P`` is *robustly feasible* for a tolerance (δp [m], δθ [°]) wh
 ``P + Δ`` with ``|Δ_xyz| ≤ δp`` and ``|Δ_ABC| ≤ δθ`` componentwise (all six variables, the
 fixed ones included) is feasible with the problem's margins (joint, collision, reach).
 
-The search (`objective.problem.Problem.fitness`) checks a *stencil* of placements per
-candidate through the same batched kernel: the candidate and the 12 centres of its tolerance
-box's faces (± each variable alone), each scaled by `STENCIL_SCALE` so that the faces also
-stand for the combined errors of the box's vertices (measured: `sample_box` on the default
-optimum of every built-in and suite seam, docs/robustness.md). `sample_box` is the
-verification: a seeded uniform sampling of the whole box, with the share feasible, S_P and
-mean S percentiles and the binding constraints ranked.
+The search (`objective.problem.Problem.fitness`) checks, for every candidate feasible at
+itself, the first-order joint allowance over the box (`joint_allowance`, taken
+`ALLOWANCE_SCALE` times) against each joint's distance to its limits, and the cell at the
+box's 64 vertices (`vertex_cell_violation`). `sample_box` is the verification: a seeded
+uniform sampling of the whole box, with the share feasible, S_P and mean S percentiles and
+the binding constraints ranked (docs/robustness.md).
 """
 
 from __future__ import annotations
