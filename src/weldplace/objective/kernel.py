@@ -21,7 +21,7 @@ from typing import NamedTuple
 
 import llvmlite.binding as llvm
 import numpy as np
-from numba import literally, prange
+from numba import prange
 
 from weldplace.cell import collision
 from weldplace.cell.keepout import cell_violation
@@ -161,11 +161,10 @@ def solve_points(Rw, tw, inp, cfg, out, dfl=True):
     """IK in configuration ``cfg`` and the indices at every seam point of one placement.
 
     ``Rw (3, 3)``, ``tw (3,)`` place the workpiece; ``inp`` is the `KernelInput`. Fills
-    ``out (N_ROWS, n)`` (rows: `ROWS`; the `DEV_ROWS` only with ``dfl``, a literal, so that
-    each value compiles its own loop without the branch). Unreachable points get a positive
-    reach deficit ``|cos β| − 1`` and meaningless values.
+    ``out (N_ROWS, n)`` (rows: `ROWS`; the `DEV_ROWS` only with ``dfl``: a runtime flag, not
+    a literal, whose two compiled copies took a fifth of the kernel's compile time).
+    Unreachable points get a positive reach deficit ``|cos β| − 1`` and meaningless values.
     """
-    literally(dfl)
     S = inp.seam
     n = S.shape[1]
     d1, a1, a2, d6, L3 = inp.d1, inp.a1, inp.a2, inp.d6, inp.L3
@@ -570,10 +569,7 @@ def evaluate_batch(P, inp, out):
         exc = np.empty(n)
         best0, best1 = np.inf, np.inf
         for c in range(inp.configs.shape[0]):
-            if dfl:
-                solve_points(Rw, tw, inp, inp.configs[c], buf, True)
-            else:
-                solve_points(Rw, tw, inp, inp.configs[c], buf, False)
+            solve_points(Rw, tw, inp, inp.configs[c], buf, dfl)
             if exact:  # a robot near the family: Newton on its exact chain (robot.exact_ik)
                 o, T, F, K = inp.origins, inp.tool, inp.force, inp.inv_k
                 refine_points(Rw, tw, S, o, T, F, K, buf, ROW_Q, ROW_TH5, ROW_DEFICIT)
