@@ -21,6 +21,7 @@ def _warm_kernel() -> float:
     import numpy as np
 
     from weldplace.objective.best_known import best_known_table, case_problem
+    from weldplace.objective.robust import vertex_cell_violation
     from weldplace.objective.spec import ProblemSpec
 
     t0 = time.perf_counter()
@@ -37,6 +38,7 @@ def _warm_kernel() -> float:
         seam=name, spacing_mm=60.0, min_frequency_margin_pct=5.0, objective="deviation"
     )
     spec.build().fitness(P2)
+    vertex_cell_violation(problem.kernel_input, P2, problem.tolerance)  # robust.py
     return time.perf_counter() - t0
 
 
@@ -48,11 +50,13 @@ def _warm_rest() -> float:
     from weldplace.cell.meshgrid import MeshGrid, capsule_clearance, distances
     from weldplace.objective.robust import joint_allowance
     from weldplace.positioner.ladder import explicit_dp, grid_dp, window_max
+    from weldplace.robot.eigen import generalized_eigvalsh
     from weldplace.robot.modes import natural_frequencies
 
     t0 = time.perf_counter()
     robot = load_robot("fsw-heavy")
     natural_frequencies(robot, np.zeros((2, 6)))
+    generalized_eigvalsh(np.tile(2.0 * np.eye(6), (2, 1, 1)), np.tile(np.eye(6), (2, 1, 1)))
     q = np.full((2, 3, 6), 0.3)
     joint_allowance(robot, np.zeros((2, 6)), q, np.tile(np.eye(4), (3, 1, 1)), (1e-3, 0.1))
     rng = np.random.default_rng(0)
