@@ -74,9 +74,12 @@ def test_kernel_matches_reference(robot, configuration, cell):
 
 
 def test_full_seam_and_a_non_planar_seam(robot):
-    for seam in (curved_panel(), saddle(spacing=0.02)):
+    """The full 159-point seam at two of the six placements (one feasible, one not: the
+    reference costs ~30 s of CPU a placement there), the 25-point saddle at all six."""
+    for seam, rows in ((curved_panel(), [1, 2]), (saddle(spacing=0.02), slice(None))):
         problem = Problem(robot, seam, configuration=AUTO)
-        assert_matches(problem, placements(problem, 6, seed=42))
+        ev = assert_matches(problem, placements(problem, 6, seed=42)[rows])
+        assert ev.feasible.any() and not ev.feasible.all()
 
 
 def test_fast_atan2_matches_libm():

@@ -15,15 +15,20 @@ from weldplace.objective.reference import reference_evaluate
 from weldplace.seams.builtin import curved_panel
 
 M = 16
+#: 8 of the 16 placements (the reference costs seconds each): between them every failure
+#: code, collisions, a partly and a wholly unreachable seam, configuration 6, cell violations
+KEEP = [0, 2, 4, 6, 8, 12, 13, 15]
 
 
 @pytest.fixture(scope="module")
 def case(robot):
     # a spindle torque, so that the wrench's moment part is checked too (SPEC §9)
     problem = Problem(robot, curved_panel(spacing=0.04), configuration=AUTO, torque=150.0)
-    X = placements(problem, M, seed=3)
-    out = layout.allocate(M, problem.seam.n, M)
-    kernel.evaluate_batch(np.ascontiguousarray(X), problem._input, out)
+    X = np.ascontiguousarray(placements(problem, M, seed=3)[KEEP])
+    out = layout.allocate(len(X), problem.seam.n, len(X))
+    kernel.evaluate_batch(X, problem._input, out)
+    # the rows kept still hold a collision, unreachable points and another configuration
+    assert out.n_collide.any() and (out.code == 1).any() and (out.configuration != 0).any()
     return out, [reference_evaluate(problem, P) for P in X]
 
 
