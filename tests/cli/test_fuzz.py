@@ -367,7 +367,11 @@ for _name in CASES:
 
 # --- damaged study and run folders ------------------------------------------------------
 
+#: --jobs 1: the runs in this process (a pool's two spawned workers cost seconds per resume,
+#: and the damaged folder is read and refused by the parent either way; the pool's own
+#: resume and Ctrl-C are tests/study/test_resume.py's)
 STUDY = ["study", "--methods", "random", "--runs", "2", "--budget", "60", "--spacing", "80"]
+STUDY += ["--jobs", "1"]
 
 
 @pytest.fixture(scope="module")
