@@ -85,7 +85,7 @@ def test_positioner(bare_robot, tmp_path):
 def test_study_stats_say_it_and_give_the_mean_S(bare_robot, tmp_path):
     out = tmp_path / "s"
     args = ["study", "--robot", bare_robot, "--methods", "random", "--runs", "2"]
-    args += ["--budget", "60", "--spacing", "80", "--yes", "--out", out]
+    args += ["--budget", "60", "--spacing", "80", "--jobs", "1", "--yes", "--out", out]
     res = run(*args, "--json")
     doc = check_off(res, out / "stats.json")
     n = doc["n_points"]

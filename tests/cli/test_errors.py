@@ -433,6 +433,7 @@ def test_scheduler_without_dask(d, monkeypatch):
 
 def test_a_study_resume_says_what_it_redoes(d):
     args = ["study", "--methods", "random", "--runs", "2", *QUICK, "--out", d / "res", "--json"]
+    args += ["--jobs", "1"]  # the message is the parent's: no pool to spawn (seconds)
     assert invoke(*args).exit_code == 0
     (d / "res" / "runs" / "random-001.json").write_text('{"method": "ran')
     res = invoke(*args)
@@ -482,6 +483,7 @@ def test_no_traceback_from_the_real_entry_point(d):
 
 def test_a_study_without_a_feasible_run_says_so_in_json_text_and_report(d):
     args = ["study", "--methods", "de", "--runs", "1", "--budget", "1", "--spacing", "80"]
+    args += ["--jobs", "1"]  # the notes are the parent's: no pool to spawn (seconds)
     res = invoke(*args, "--out", d / "nofeas", "--json")
     assert res.exit_code == 0, res.output
     doc = json.loads(res.stdout)
