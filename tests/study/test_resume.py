@@ -1,5 +1,6 @@
 """Studies that survive damage: checked run files, hashed inputs, Ctrl-C, dead parents."""
 
+import contextlib
 import json
 import os
 import signal
@@ -91,15 +92,24 @@ def test_results_follow_the_umask(tmp_path):
         assert f.stat().st_mode & 0o777 == 0o644, f
 
 
-def _study_process(out: Path) -> subprocess.Popen:
+@contextlib.contextmanager
+def _study_process(out: Path):
+    """A long study in its own process group; the group is killed on the way out, so a
+    failed check leaves no study running (it would load the machine for minutes)."""
     args = ["study", "--methods", "pso", "--runs", "8", "--budget", "60000", "--spacing", "2"]
-    return subprocess.Popen(
+    proc = subprocess.Popen(
         [sys.executable, "-m", "weldplace", *args, "--jobs", "2", "--out", str(out)],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
         start_new_session=True,  # its own process group, as a terminal's foreground job
     )
+    try:
+        yield proc
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
 
 
 def _wait(cond, timeout=120.0):
@@ -112,12 +122,12 @@ def _wait(cond, timeout=120.0):
 @pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
 def test_ctrl_c_stops_a_study_at_once_and_keeps_finished_runs(tmp_path):
     out = tmp_path / "s"
-    proc = _study_process(out)
-    _wait(lambda: len(list((out / "runs").glob("*.json"))) >= 1 if out.exists() else False)
-    t0 = time.monotonic()
-    os.killpg(proc.pid, signal.SIGINT)  # what Ctrl-C in a terminal does
-    _, err = proc.communicate(timeout=30)
-    stop = time.monotonic() - t0
+    with _study_process(out) as proc:
+        _wait(lambda: len(list((out / "runs").glob("*.json"))) >= 1 if out.exists() else False)
+        t0 = time.monotonic()
+        os.killpg(proc.pid, signal.SIGINT)  # what Ctrl-C in a terminal does
+        _, err = proc.communicate(timeout=30)
+        stop = time.monotonic() - t0
     assert proc.returncode == 130, err
     assert stop < 5.0, stop
     lines = err.strip().splitlines()
@@ -152,13 +162,13 @@ def _running(pid: int) -> bool:
 
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs Linux /proc")
 def test_workers_exit_when_the_parent_is_killed(tmp_path):
-    proc = _study_process(tmp_path / "s")
-    _wait(lambda: len(_children(proc.pid)) >= 2)
-    kids = _children(proc.pid)
-    time.sleep(0.5)
-    proc.kill()
-    proc.wait()
-    _wait(lambda: not any(_running(k) for k in kids), timeout=10.0)
+    with _study_process(tmp_path / "s") as proc:
+        _wait(lambda: len(_children(proc.pid)) >= 2)
+        kids = _children(proc.pid)
+        time.sleep(0.5)
+        proc.kill()
+        proc.wait()
+        _wait(lambda: not any(_running(k) for k in kids), timeout=10.0)
 
 
 def test_resume_diff_shows_where_obstacle_lists_differ(tmp_path):
