@@ -28,7 +28,7 @@ from weldplace.cell.placement import PAPER_BOUNDS, VARIABLES, Bounds
 from weldplace.errors import CaseFileError, WeldplaceError
 from weldplace.files import read_text, sha256_file
 from weldplace.io import copy_file_atomic, write_text_atomic
-from weldplace.objective.spec import ProblemSpec
+from weldplace.objective.spec import FIELD, LABEL, PER_SEAM_ATTRS, SEAM_ATTRS, ProblemSpec
 from weldplace.optimize.settings import coerce
 from weldplace.robot.model import BUILTIN_ROBOTS
 from weldplace.seams.builtin import BUILTIN_SEAMS
@@ -99,17 +99,18 @@ class _Reader:
             raise self.fail(f"[{name}]", "must be a table")
         return table
 
-    def file(self, spec: str, sha: str | None, builtin, what: str) -> str:
+    def file(self, spec: str, sha: str | None, builtin, what: str, table: str = "") -> str:
         if spec in builtin:
             return spec
+        table = table or what
         path = (self.path.parent / spec).resolve()
         if not path.is_file():
             raise self.fail(
-                f"[{what}] name",
+                f"[{table}] name",
                 f"no such {what} file {path} (built-in: {', '.join(builtin)})",
             )
         if sha is not None and sha256_file(path) != sha.lower():  # certutil prints upper case
-            raise self.fail(f"[{what}] sha256", f"{path} has changed since the case was written")
+            raise self.fail(f"[{table}] sha256", f"{path} has changed since the case was written")
         return str(path)
 
 
@@ -127,8 +128,9 @@ def read_case(path: str | Path) -> Case:
         raise CaseFileError(f"{path}: not valid TOML: {exc}") from None
     r.unknown(doc, list(SECTIONS), "top level")
     spec_kw, case_kw, sha = {}, {}, {}
+    seam_rows = doc.get("seam") if isinstance(doc.get("seam"), list) else None
     for name, flds in SECTIONS.items():
-        table = r.section(doc, name)
+        table = {} if name == "seam" and seam_rows is not None else r.section(doc, name)
         extra = (
             ["box", "cylinder"] if name == "cell" else ["settings"] if name == "optimizer" else []
         )
@@ -157,9 +159,50 @@ def read_case(path: str | Path) -> Case:
         robot=r.file(spec.robot, sha.get("robot"), BUILTIN_ROBOTS, "robot"),
         seam=r.file(spec.seam, sha.get("seam"), BUILTIN_SEAMS, "seam"),
     )
+    if seam_rows is not None:
+        seams = _seams(r, seam_rows)
+        # one [[seam]] table is the single-seam case: its fields are the case's
+        single = {k: v for k, v in seams[0].items() if k != LABEL}
+        spec = replace(spec, **single) if len(seams) == 1 else replace(spec, seams=seams)
     case = Case(problem=spec, **case_kw)
     check_case(case, r)
     return case
+
+
+#: the keys of one ``[[seam]]`` table: the [seam] table's (its file's sha256 included), a
+#: label, and its own force and configuration
+SEAM_KEYS = {FIELD[a].key: FIELD[a] for a in PER_SEAM_ATTRS}
+
+
+def _seams(r: _Reader, rows: list) -> tuple[dict, ...]:
+    """The ``[[seam]]`` tables: each a dict of the `PER_SEAM_ATTRS` it gives (and its
+    ``label``), its seam file resolved against the case file and its sha256 checked."""
+    allowed = [*SEAM_KEYS, "sha256", LABEL]
+    out = []
+    for i, row in enumerate(rows, start=1):
+        where = f"seam {i}"
+        if not isinstance(row, dict):
+            raise r.fail(f"[[seam]] {i}", "must be a table")
+        r.unknown(row, allowed, where)
+        if "name" not in row:
+            raise r.fail(f"[{where}] name", "missing (the seam: a built-in, a CSV or a CAD part)")
+        entry = {a: FIELD[a].default for a in SEAM_ATTRS}  # no [seam] table: the defaults
+        for key, f in SEAM_KEYS.items():
+            if key not in row:
+                continue
+            v = f.canonical(r.value(row[key], f.kind, f"[{where}] {key}"))
+            what = f.problem(v)
+            if what is not None:
+                raise r.fail(f"[{where}] {key}", what)
+            entry[f.attr] = v
+        if LABEL in row:
+            entry[LABEL] = r.value(row[LABEL], "str", f"[{where}] {LABEL}")
+        sha = r.value(row["sha256"], "str", f"[{where}] sha256") if "sha256" in row else None
+        entry["seam"] = r.file(entry["seam"], sha, BUILTIN_SEAMS, "seam", where)
+        out.append(entry)
+    if not out:
+        raise r.fail("[[seam]]", "no seam given")
+    return tuple(out)
 
 
 def _bounds(r: _Reader, table: dict):
@@ -223,9 +266,25 @@ def check_case(case: Case, r: _Reader) -> None:
             what = _field_problem(f, getattr(s, f.attr))
             if what is not None:
                 raise r.fail(f.where, what)
-    norm = math.hypot(s.F_d, s.F_r, s.F_l)
-    if not FORCE_RANGE[0] <= norm <= FORCE_RANGE[1]:
-        raise r.fail("[force]", f"|F| must lie in [{FORCE_RANGE[0]:g}, {FORCE_RANGE[1]:g}] N")
+    for k, one in enumerate(s.seam_specs(), start=1):
+        where = f"[seam {k}] force" if s.seams else "[force]"
+        norm = math.hypot(one.F_d, one.F_r, one.F_l)
+        if not FORCE_RANGE[0] <= norm <= FORCE_RANGE[1]:
+            raise r.fail(where, f"|F| must lie in [{FORCE_RANGE[0]:g}, {FORCE_RANGE[1]:g}] N")
+    if len(s.seams) == 1:
+        raise r.fail("seams", "one seam: give it as the case's own (the [seam] table)")
+    for k, entry in enumerate(s.seams, start=1):
+        if not isinstance(entry, dict) or "seam" not in entry:
+            raise r.fail(f"[seam {k}] name", "missing")
+        for attr, v in entry.items():
+            if attr == LABEL:
+                continue
+            f = FIELD.get(attr) if attr in PER_SEAM_ATTRS else None
+            if f is None:
+                raise r.fail(f"[seam {k}] {attr}", "not a field of one seam")
+            what = _field_problem(f, v)
+            if what is not None:
+                raise r.fail(f"[seam {k}] {f.key}", what)
     names = [o.name for o in s.obstacles]
     if len(set(names)) != len(names):
         raise r.fail("[cell] obstacles", f"names must be unique, got {names}")
@@ -285,6 +344,9 @@ def case_text(case: Case = Case(), files: dict | None = None, title: str = "") -
     values = {f.name: getattr(s, f.name) for f in fields(ProblemSpec)}
     values |= {"method": case.method, "seed": case.seed, "budget": case.budget}
     for name, flds in SECTIONS.items():
+        if name == "seam" and s.seams:
+            out += _seam_lines(s.seams, files.get("seams"))
+            continue
         out.append(f"[{name}]  # {SECTION_HELP[name]}")
         for f in flds:
             if f.kind == "bounds":
@@ -312,6 +374,28 @@ def case_text(case: Case = Case(), files: dict | None = None, title: str = "") -
             out += [_line(k, v, "method setting") for k, v in case.settings.items()]
         out.append("")
     return "\n".join(out)
+
+
+def _seam_lines(seams, files=None) -> list[str]:
+    """The ``[[seam]]`` tables of a part, each with the keys its seam sets (``files``:
+    per seam the ``(name, sha256)`` to write in place of its own, or None)."""
+    out = ["# the part's seams, in weld order: one [[seam]] table each (docs/multiseam.md)"]
+    for k, entry in enumerate(seams):
+        out.append("[[seam]]")
+        if LABEL in entry:
+            out.append(_line(LABEL, entry[LABEL], "the seam's name in the outputs"))
+        for key, f in SEAM_KEYS.items():
+            if f.attr not in entry or entry[f.attr] is None:
+                continue
+            v = entry[f.attr]
+            if key == "name" and files and files[k]:
+                v = files[k][0]
+                out.append(_line(key, v, described(f)))
+                out.append(_line("sha256", files[k][1], "SHA-256 of the seam file"))
+                continue
+            out.append(_line(key, v, described(f)))
+        out.append("")
+    return out
 
 
 def _obstacle_lines(obstacles) -> list[str]:
@@ -345,7 +429,7 @@ def write_case_folder(folder: Path, case: Case) -> Path:
         ("seam", BUILTIN_SEAMS, "seam.csv"),
     ):
         name = getattr(case.problem, key)
-        if name in builtin:
+        if name in builtin or (key == "seam" and case.problem.seams):
             continue
         src = Path(name)
         if key == "seam" and is_cad_file(src):  # a STEP/IGES part keeps its kind
@@ -353,6 +437,18 @@ def write_case_folder(folder: Path, case: Case) -> Path:
         if src.resolve() != (folder / dest).resolve():
             copy_file_atomic(src, folder / dest)
         files[key] = (dest, sha256_file(folder / dest))
+    seam_files = []
+    for k, entry in enumerate(case.problem.seams, start=1):
+        src = Path(entry["seam"])
+        if entry["seam"] in BUILTIN_SEAMS:
+            seam_files.append(None)
+            continue
+        dest = f"seam{k}{src.suffix.lower() if is_cad_file(src) else '.csv'}"
+        if src.resolve() != (folder / dest).resolve():
+            copy_file_atomic(src, folder / dest)
+        seam_files.append((dest, sha256_file(folder / dest)))
+    if case.problem.seams:
+        files["seams"] = seam_files
     path = folder / "case.toml"
     write_text_atomic(
         path, case_text(case, files, title=f"replay: weldplace optimize --case {path}")

@@ -14,6 +14,7 @@ from weldplace.cli.common import check_writable, compile_notice, emit_json, plac
 from weldplace.cli.options import case_command
 from weldplace.io import write_csv_atomic
 from weldplace.objective.margins import margins_lines, placement_margins, spacing_record
+from weldplace.objective.part import PartProblem, part_lines, part_record
 from weldplace.objective.report import POINT_COLUMNS, point_failures, point_rows
 from weldplace.objective.robust import (
     RECOMMENDED_TOLERANCE,
@@ -32,7 +33,7 @@ RECOMMENDED_BOX = (1e-3 * RECOMMENDED_TOLERANCE[0], RECOMMENDED_TOLERANCE[1])
 
 @click.command(short_help="S_P and feasibility of one placement.")
 @placement_option
-@case_command(bounds=False, search=False)
+@case_command(bounds=False, search=False, extra=("combine",))
 @click.option(
     "--points",
     "points_file",
@@ -78,6 +79,10 @@ def evaluate(placement, points_file, tolerance_check, samples, sample_seed, as_j
         raise click.BadParameter("must be finite numbers", param_hint="--placement")
     check_placement(placement, "--placement")
     P = np.array(placement)
+    if isinstance(problem, PartProblem):
+        if tolerance_check:
+            raise click.BadParameter("takes a case of one seam", param_hint="--tolerance")
+        return evaluate_part(problem, spec, P, points_file, as_json)
     with compile_notice():
         ev = problem.evaluate(P)
     failures = [f for f in point_failures(problem, P, ev) if f is not None]
@@ -183,3 +188,80 @@ def echo_margins(doc: dict) -> None:
     click.echo(f"spacing    {mean}{doc['n_points']} points at {doc['spacing_mm']:.3g} mm")
     for line in margins_lines(doc["margins"], [f"q{j}" for j in range(1, 7)]):
         click.echo(f"margins    {line}")
+
+
+def evaluate_part(part: PartProblem, spec, P: np.ndarray, points_file, as_json: bool) -> None:
+    """``evaluate`` of a case of several seams (issue #26): the part feasible only where
+    every seam is; per seam its record (`objective.part.seam_record`: S_P, mean S, legs),
+    its failures and margins; ``--points``: every seam's rows with a ``seam`` column."""
+    with compile_notice():
+        ev = part.evaluate(P)
+    rec = part_record(part, ev)
+    for s, p, e in zip(rec["seams"], part.problems, ev.seams, strict=True):
+        failures = [f for f in point_failures(p, P, e) if f is not None]
+        counts = {}
+        for f in failures:
+            counts[f["reason"]] = counts.get(f["reason"], 0) + 1
+        s |= {"failure_counts": counts, "failures": failures}
+        s["margins"] = placement_margins(p, P, e)
+    if points_file is not None:
+        rows = [
+            {"seam": k, **row}
+            for k, (p, e) in enumerate(zip(part.problems, ev.seams, strict=True), start=1)
+            for row in point_rows(p, P, e)
+        ]
+        write_csv_atomic(points_file, rows, ("seam", *POINT_COLUMNS))
+    feasible = rec["feasible"]
+    doc = {
+        "feasible": feasible,
+        "S_P": rec["S_P_sum"],
+        "S_P_reachable": float(ev.S_P_sum[0]),
+        "n_points": part.n_points,
+        "ik_violations": int(ev.ik_violations[0]),
+        "jumps": int(ev.jumps[0]),
+        "collisions": int(ev.collisions[0]),
+        "cell_violation": float(ev.cell_violation[0]),
+        "violation": float(ev.violation[0]),
+        "configuration": ev.configuration_names()[0],
+        **rec,
+        "lateral_model": "linear",
+        "placement": [float(v) for v in P],
+        "robot": part.robot.name,
+        "cell": spec.cell,
+        "angle_convention": convention_doc(part.robot),
+        "points_file": None if points_file is None else str(points_file),
+        **part.collision_record(),
+    }
+    if as_json:
+        emit_json(doc)
+        return
+    text = ", ".join(f"{v}={x:g} {u}" for v, x, u in zip(VARIABLES, P, UNITS, strict=True))
+    click.echo(f"placement  {text}")
+    click.echo(f"robot      {part.robot.name}")
+    n = part.n_seams
+    if feasible:
+        click.echo(
+            f"part       {n} seams, {part.n_points} points, feasible for all: S_P sum "
+            f"{rec['S_P_sum']:.4f}, weakest seam {rec['weakest_seam']} (mean S "
+            f"{rec['weakest_mean_S']:.4f}); combine {rec['combine']}: {rec['value']:.4f}"
+        )
+        click.echo(
+            f"deviation  largest |lateral| {rec['max_lateral_deviation_mm']:.2f} mm over all "
+            "seams under the welding wrench (docs/model.md §9)"
+        )
+    else:
+        bad = [k for k, s in enumerate(rec["seams"], start=1) if not s["feasible"]]
+        click.echo(
+            f"INFEASIBLE   {len(bad)} of {n} seams infeasible (seam {', '.join(map(str, bad))})"
+        )
+    for line in part_lines(rec):
+        click.echo(line)
+    for k, s in enumerate(rec["seams"], start=1):
+        for reason, count in s["failure_counts"].items():
+            click.echo(f"  seam {k} {reason}: {count} of {s['n_points']} seam points")
+        for f in s["failures"][:3]:
+            click.echo(f"    seam {k} point {f['point']}: {f['text']}")
+    if part.collision_note:
+        click.echo(f"collision  not checked: {part.collision_note}")
+    if points_file is not None:
+        click.echo(f"per-point table: {points_file}")

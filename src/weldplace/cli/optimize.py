@@ -19,6 +19,7 @@ from weldplace.cli.options import (
     case_from_context,
     field_option,
 )
+from weldplace.objective.part import SUM, PartProblem, part_lines
 from weldplace.objective.robust import tolerance_lines
 from weldplace.optimize.settings import coerce
 from weldplace.results import compensate as comp_files
@@ -156,7 +157,9 @@ def optimize(
             f"{v} = {shown(val, u)} {u}" for v, val, u in zip(VARIABLES, x, UNITS, strict=True)
         )
     )
-    if record["feasible"]:
+    if isinstance(problem, PartProblem):
+        echo_part(record, objective)
+    elif record["feasible"]:
         click.echo(
             f"S_P        {record['S_P']:.2f} over {problem.n_points} seam points "
             f"(mean S {record['S_P'] / problem.n_points:.4f}), {record['configuration']}"
@@ -194,3 +197,35 @@ def optimize(
             f"compensated residual {c['residual_before_mm']:.3f} mm → "
             f"{c['residual_after_mm']:.1e} mm in {c['iterations']} iteration(s): {c['points_file']}"
         )
+
+
+def echo_part(record: dict, objective: str) -> None:
+    """The text of a part's run (issue #26): the combined objective, one line per seam
+    (the weakest marked) and per leg where a seam has corners."""
+    n = record["n_seams"]
+    if record["feasible"]:
+        value = (
+            f"sum of S_P {record['S_P_sum']:.2f}"
+            if record["combine"] == SUM
+            else f"weakest mean S {record['weakest_mean_S']:.4f}"
+        )
+        click.echo(
+            f"part       {n} seams, {record['n_points']} points, feasible for all; objective "
+            f"{objective}, combine {record['combine']}: {value}"
+        )
+        click.echo(
+            f"S_P        sum {record['S_P_sum']:.2f}; weakest seam {record['weakest_seam']} "
+            f"(mean S {record['weakest_mean_S']:.4f})"
+        )
+        click.echo(
+            f"deviation  largest |lateral| {record['max_lateral_deviation_mm']:.4f} mm over all "
+            "seams under the welding wrench"
+        )
+    else:
+        bad = sum(not s["feasible"] for s in record["seams"])
+        click.echo(
+            f"INFEASIBLE: no placement feasible for all {n} seams found within the budget "
+            f"({bad} of {n} seams infeasible at the best found)"
+        )
+    for line in part_lines(record):
+        click.echo(line)

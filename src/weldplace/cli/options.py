@@ -24,8 +24,8 @@ from click.core import ParameterSource
 from weldplace.case.schema import OPTION_FIELDS, described
 from weldplace.cell.placement import VARIABLES, Bounds
 from weldplace.cli.common import FINITE, json_option, make_force, out_option
-from weldplace.errors import CaseFileError
-from weldplace.objective.spec import PROCESS_FIELDS, Field, ProblemSpec
+from weldplace.errors import CaseFileError, InputError
+from weldplace.objective.spec import PER_SEAM_ATTRS, PROCESS_FIELDS, SEAM_ATTRS, Field, ProblemSpec
 
 #: where `case_option` leaves the case file it read
 CASE_META = "weldplace.case"
@@ -34,7 +34,11 @@ CASE_PATH_META = "weldplace.case.path"
 SEAM_FILE = ("seam", "seam_unit", "seam_edge", "seam_face", "seam_reverse", "spacing_mm")
 #: fields whose option only a command that asks for it has (the case file's value holds
 #: elsewhere): what the search optimises, the resonance constraint and the process moves
-ON_REQUEST = ("objective", "min_frequency_margin_pct", "spindle_rpm", *PROCESS_FIELDS)
+ON_REQUEST = ("objective", "combine", "min_frequency_margin_pct", "spindle_rpm", *PROCESS_FIELDS)
+#: the option that may be given more than once: each a seam of one part (docs/multiseam.md)
+MULTIPLE = ("seam",)
+#: the commands that take a case of several seams (the others refuse it in one line)
+PART_COMMANDS = ("optimize", "evaluate")
 _SAME = object()
 
 
@@ -85,6 +89,20 @@ def field_option(attr: str, *, default=_SAME, note: str = "", choices=None):
     if f.kind == "bool":
         return click.option(f.option, f.param_name, is_flag=True, help=_help(f, note))
     default = f.default if default is _SAME else default
+    if attr in MULTIPLE:  # given twice or more: the seams of one part (none: the case's)
+        return click.option(
+            f.option,
+            f.param_name,
+            type=FieldType(f, choices),
+            multiple=True,
+            show_default=str(default),
+            metavar=f.metavar or None,
+            help=_help(
+                f,
+                note + " Give it twice or more for a part of several seams, "
+                "welded in that order (docs/multiseam.md).",
+            ),
+        )
     return click.option(
         f.option,
         f.param_name,
@@ -101,6 +119,8 @@ def _case_defaults(case) -> dict:
     out = {}
     for attr, f in OPTION_FIELDS.items():
         owner = case if f.section == "optimizer" else case.problem
+        if attr in MULTIPLE:  # not given: the case's own seam(s) (`spec_from_values`)
+            continue
         value = getattr(owner, attr)
         if value is not None:
             out[f.param_name] = (not value) if f.negated else value
@@ -200,9 +220,22 @@ def case_command(
             for fl in flds:
                 if fl.param_name in wants:
                     kw[fl.param_name] = values[fl.attr]
+            ctx = click.get_current_context()
+            given = {
+                fl.attr
+                for fl in flds
+                if ctx.get_parameter_source(fl.param_name) is ParameterSource.COMMANDLINE
+            }
             spec = spec_from_values(
-                values, kw.pop("bound", ()), kw.pop("fix", ()), search, case_from_context()
+                values, kw.pop("bound", ()), kw.pop("fix", ()), search, case_from_context(), given
             )
+            if spec.seams and ctx.info_name not in PART_COMMANDS:
+                raise InputError(
+                    f"{ctx.info_name} takes one seam; this case has {len(spec.seams)} "
+                    "([[seam]] tables or --seam given more than once)",
+                    f"of several seams, {' and '.join(PART_COMMANDS)} take a whole part "
+                    "(docs/multiseam.md); give one --seam here",
+                )
             if "spec" in wants:
                 kw["spec"] = spec
             if "problem" in wants:
@@ -223,16 +256,35 @@ def case_command(
     return deco
 
 
-def spec_from_values(values: dict, bound=(), fix=(), search=True, case=None) -> ProblemSpec:
+def spec_from_values(
+    values: dict, bound=(), fix=(), search=True, case=None, given=None
+) -> ProblemSpec:
     """The `ProblemSpec` of ``case`` (a `case.file.Case`; None: the default case) with the
     option ``values`` (attribute → value, flags as given: ``cell`` holds ``--no-cell``)
     and the ``--bound``/``--fix`` amendments, checked where one field's range cannot say
-    it (the force, the bounds, a free variable when ``search``)."""
+    it (the force, the bounds, a free variable when ``search``).
+
+    ``seam`` is a tuple (`MULTIPLE`): empty keeps the case's seam(s), one replaces them,
+    two or more make a part of those seams, each with the seam options' values. On a
+    case of several seams, an option in ``given`` (attributes set on the command line)
+    overrides every seam's own value."""
     base = ProblemSpec() if case is None else case.problem
+    given = set() if given is None else set(given)
     changes = {}
     for attr, value in values.items():
         changes[attr] = (not value) if OPTION_FIELDS[attr].negated else value
+    seams = changes.pop("seam", ())
+    if isinstance(seams, str):
+        seams = (seams,)
     spec = replace(base, **changes)
+    if len(seams) == 1:
+        spec = replace(spec, seam=seams[0], seams=())
+    elif len(seams) > 1:
+        own = {a: getattr(spec, a) for a in SEAM_ATTRS if a != "seam"}
+        spec = replace(spec, seams=tuple({**own, "seam": name} for name in seams))
+    elif spec.seams:  # the case's seams, with the options given here over their own
+        over = {a: changes[a] for a in given if a in changes and a in PER_SEAM_ATTRS}
+        spec = replace(spec, seams=tuple({**s, **over} for s in spec.seams))
     if {"F_d", "F_r", "F_l"} & set(values):
         make_force(spec.F_d, spec.F_r, spec.F_l)
     bounds = Bounds(spec.lower, spec.upper)

@@ -24,6 +24,7 @@ from weldplace.cell.obstacles import obstacle_from_dict, obstacle_to_dict
 from weldplace.cell.placement import PAPER_BOUNDS, Bounds
 from weldplace.errors import InputError
 from weldplace.files import sha256_file
+from weldplace.objective.part import COMBINES, SUM, PartProblem
 from weldplace.objective.problem import AUTO, DEFAULT_MAX_STEP_DEG, OBJECTIVES, STABILITY, Problem
 from weldplace.objective.robust import (
     DEFAULT_JOINT_MARGIN_DEG,
@@ -216,6 +217,10 @@ FIELDS: tuple[Field, ...] = (
           "stability: maximise S_P (the paper's); deviation: minimise the largest lateral "
           "deviation of the tool from the seam under the welding wrench [mm]",
           choices=OBJECTIVES, option="--objective"),
+    Field("objective", "combine", "combine", "str", SUM,
+          "several seams ([[seam]], --seam twice): sum maximises the sum of the seams' S_P; "
+          "weakest the smallest of the seams' mean S (docs/multiseam.md)",
+          choices=COMBINES, option="--combine"),
     Field("objective", "min_frequency_margin_pct", "min_frequency_margin_pct", "float", None,
           "resonance constraint: every one of the lowest three natural frequencies at least "
           "this far from every spindle harmonic k = 1…5, at every seam point (needs link "
@@ -253,6 +258,13 @@ PROCESS_FIELDS = tuple(f.attr for f in FIELDS if f.section == "process")
 #: `FIELDS` by attribute
 FIELD = {f.attr: f for f in FIELDS}
 
+#: the fields one seam of several (``[[seam]]``) may set for itself: the [seam] table's,
+#: its force and its configuration; what it leaves out is the case's (docs/multiseam.md)
+SEAM_ATTRS = tuple(f.attr for f in FIELDS if f.section == "seam")
+PER_SEAM_ATTRS = (*SEAM_ATTRS, "F_d", "F_r", "F_l", "torque_Nm", "configuration")
+#: the key of a seam's own name in ``[[seam]]`` (a label for the outputs; default: its file)
+LABEL = "label"
+
 
 def _attributes() -> list:
     """`ProblemSpec`'s attributes: `FIELDS` in order, the bounds after the placement
@@ -268,6 +280,8 @@ def _attributes() -> list:
             ]
         if f.attr == "collision_margin_mm":
             out.append(("obstacles", tuple, field(default=())))
+        if f.attr == "tilt_deg":  # several seams: each a dict of its `PER_SEAM_ATTRS`
+            out.append(("seams", tuple, field(default=())))
     return out
 
 
@@ -289,11 +303,19 @@ def with_joint_margin(robot: Robot, margin_deg: float) -> Robot:
     return replace(robot, joints=tuple(joints))
 
 
+def _is_file(name) -> bool:
+    return isinstance(name, str) and name not in BUILTIN_SEAMS and Path(name).is_file()
+
+
 class _Spec:
     """The methods of `ProblemSpec` (its attributes come from `FIELDS`)."""
 
-    def build(self) -> Problem:
-        """The `Problem` this spec describes (files read, units converted to SI)."""
+    def build(self) -> Problem | PartProblem:
+        """The `Problem` this spec describes (files read, units converted to SI); with
+        several seams (``seams``) the `PartProblem` of one `Problem` per seam."""
+        if self.seams:
+            parts = tuple(s.build() for s in self.seam_specs())
+            return PartProblem(parts, self.combine, tuple(self.seam_labels()))
         seam = load_seam(
             self.seam,
             spacing=None if self.spacing_mm is None else self.spacing_mm * 1e-3,
@@ -319,6 +341,22 @@ class _Spec:
             reach_margin=self.reach_margin_mm * 1e-3,
         )
 
+    def seam_specs(self) -> list:
+        """One single-seam `ProblemSpec` per seam of ``seams`` (its own fields over the
+        case's); ``[self]`` for a single-seam case."""
+        if not self.seams:
+            return [self]
+        return [
+            replace(self, seams=(), **{k: v for k, v in s.items() if k != LABEL})
+            for s in self.seams
+        ]
+
+    def seam_labels(self) -> list[str]:
+        """Each seam's label: its own ``label``, else ``seam K`` (1-based, weld order)."""
+        if not self.seams:
+            return [Path(self.seam).stem if Path(self.seam).suffix else self.seam]
+        return [s.get(LABEL) or f"seam {k}" for k, s in enumerate(self.seams, start=1)]
+
     def make_cell(self) -> Cell:
         """The `Cell` this spec describes (SI units)."""
         return Cell(
@@ -338,6 +376,11 @@ class _Spec:
             name = getattr(self, key)
             if name not in builtin and Path(name).is_file():
                 paths[key] = str(Path(name).resolve())
+        if self.seams:
+            paths["seams"] = tuple(
+                s | ({"seam": str(Path(s["seam"]).resolve())} if _is_file(s.get("seam")) else {})
+                for s in self.seams
+            )
         return replace(self, **paths)
 
     def inputs(self) -> dict:
@@ -352,12 +395,17 @@ class _Spec:
                 out[key] = {"path": str(Path(name).resolve()), "sha256": sha256_file(name)}
             else:
                 out[key] = {"path": str(Path(name).resolve()), "sha256": None}
+        for k, s in enumerate(self.seams, start=1):
+            if _is_file(s.get("seam")):
+                path = Path(s["seam"])
+                out[f"seam {k}"] = {"path": str(path.resolve()), "sha256": sha256_file(path)}
         return out
 
     def to_dict(self) -> dict:
         d = asdict(self)
         d["lower"], d["upper"] = list(self.lower), list(self.upper)
         d["obstacles"] = [obstacle_to_dict(o) for o in self.obstacles]
+        d["seams"] = [dict(s) for s in self.seams]
         return d
 
     @classmethod
@@ -365,6 +413,7 @@ class _Spec:
         d = dict(d)
         d["lower"], d["upper"] = tuple(d["lower"]), tuple(d["upper"])
         d["obstacles"] = tuple(obstacle_from_dict(o) for o in d.get("obstacles", ()))
+        d["seams"] = tuple(dict(s) for s in d.get("seams", ()))
         return cls(**d)
 
 

@@ -18,6 +18,7 @@ from weldplace.errors import InputError, StudyError
 from weldplace.files import dump_json
 from weldplace.io import write_csv_atomic, write_text_atomic
 from weldplace.objective.margins import placement_margins, spacing_record
+from weldplace.objective.part import PartProblem, part_record
 from weldplace.objective.report import POINT_COLUMNS, point_rows
 from weldplace.objective.robust import sample_box
 from weldplace.objective.spec import ProblemSpec
@@ -103,6 +104,17 @@ def run_record(
     ``result.json`` holds and ``optimize --json`` prints. ``extra``: keys of the command
     (the resonance constraint, say) added as given."""
     rec = run.record()
+    if isinstance(problem, PartProblem):
+        return {
+            **rec,
+            "lateral_model": LATERAL_MODEL,
+            **(extra or {}),
+            "budget": budget,
+            **case_fields(spec),
+            "pose_matrix": placement_pose(np.array(rec["placement"])).tolist(),
+            "angle_convention": convention_doc(problem.robot),
+            **part_summary(problem, run.evaluation),
+        }
     ev = run.evaluation  # ± from the robot file's stiffness uncertainty, where it has one
     unc = {}
     if rec["feasible"] and ev.q is not None:
@@ -124,6 +136,24 @@ def run_record(
     }
 
 
+def part_summary(part: PartProblem, ev, row: int = 0) -> dict:
+    """A part's keys of a record (issue #26): ``combine``, ``n_seams``, ``n_points`` (all
+    seams), ``S_P_sum``, ``weakest_seam``, ``weakest_mean_S``, ``seams`` (per seam, with
+    its legs; `objective.part.part_record`)."""
+    rec = part_record(part, ev, row)
+    del rec["feasible"], rec["max_lateral_deviation_mm"], rec["value"]
+    return {**rec, "n_points": part.n_points}
+
+
+def part_point_rows(part: PartProblem, x, ev) -> list[dict]:
+    """points.csv of a part: every seam's rows (`point_rows`), ``seam`` (1-based) first."""
+    return [
+        {"seam": k, **row}
+        for k, (p, e) in enumerate(zip(part.problems, ev.seams, strict=True), start=1)
+        for row in point_rows(p, x, e)
+    ]
+
+
 def own_margins(run, problem, rec: dict) -> dict:
     """Issue #22 (deliverables 4 and 6): ``mean_S``, ``n_points``, ``spacing_mm`` and the
     placement's ``margins`` (`objective.margins`), from the run's own evaluation."""
@@ -141,9 +171,12 @@ def write_run(folder: Path, record: dict, run, problem, case: Case) -> dict:
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     record = {**record, "case": write_case_folder(folder, case).name}
-    write_csv_atomic(
-        folder / POINTS_FILE, point_rows(problem, run.result.x, run.evaluation), POINT_COLUMNS
-    )
+    if isinstance(problem, PartProblem):
+        rows = part_point_rows(problem, run.result.x, run.evaluation)
+        write_csv_atomic(folder / POINTS_FILE, rows, ("seam", *POINT_COLUMNS))
+    else:
+        rows = point_rows(problem, run.result.x, run.evaluation)
+        write_csv_atomic(folder / POINTS_FILE, rows, POINT_COLUMNS)
     write_text_atomic(folder / RESULT_FILE, dump_json(record) + "\n")
     return record
 
@@ -173,5 +206,12 @@ def read_run(folder: Path) -> RunFolder:
     folder = Path(folder)
     path = folder / RESULT_FILE
     record = load_run_record(path, ("problem", *RECORD_KEYS))
+    seams = record["problem"].get("seams") if isinstance(record["problem"], dict) else None
+    if seams:
+        raise InputError(
+            f"{folder}: a run of a part of {len(seams)} seams: report, view and export take "
+            "a run of one seam in this version",
+            "its result.json and points.csv hold every seam (docs/multiseam.md)",
+        )
     spec, problem = record_problem(path, record)
     return RunFolder(folder, record, spec, problem)

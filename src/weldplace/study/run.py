@@ -11,7 +11,6 @@ from weldplace.objective.problem import STABILITY, Evaluation, Problem
 from weldplace.optimize import make as make_optimizer
 from weldplace.optimize.base import OptimizeResult, deb_feasible
 from weldplace.optimize.multistart import AGREEMENT_TOL, agreement
-from weldplace.robot.ik import CONFIGURATIONS
 from weldplace.version import __version__
 
 DEFAULT_METHOD = "multistart"
@@ -34,7 +33,8 @@ def deviation_of(fitness) -> float | None:
 @dataclass
 class PlacementRun:
     result: OptimizeResult
-    evaluation: Evaluation  #: the best placement, evaluated (batch of one)
+    #: the best placement, evaluated (batch of one; a part's: `objective.part.PartEvaluation`)
+    evaluation: Evaluation
     elapsed_s: float
     settings: dict
     objective: str = STABILITY  #: what the run optimised (`objective.problem.OBJECTIVES`)
@@ -85,7 +85,7 @@ class PlacementRun:
             "message": r.message,
             "stop": r.stop,
             "agreement": self.agreement,
-            "configuration": CONFIGURATIONS[int(ev.configuration[0])],
+            "configuration": ev.configuration_names()[0],
             "ik_violations": int(ev.ik_violations[0]),
             "cell_violation": float(ev.cell_violation[0]),
             "elapsed_s": self.elapsed_s,
