@@ -14,7 +14,13 @@ from weldplace.cli.common import check_writable, compile_notice, emit_json, plac
 from weldplace.cli.options import case_command
 from weldplace.io import write_csv_atomic
 from weldplace.objective.margins import margins_lines, placement_margins, spacing_record
-from weldplace.objective.part import PartProblem, part_lines, part_record
+from weldplace.objective.part import (
+    PartProblem,
+    leg_records,
+    leg_text,
+    part_lines,
+    part_record,
+)
 from weldplace.objective.report import POINT_COLUMNS, point_failures, point_rows
 from weldplace.objective.robust import (
     RECOMMENDED_TOLERANCE,
@@ -126,6 +132,7 @@ def evaluate(placement, points_file, tolerance_check, samples, sample_seed, as_j
         lat = ev.deviation_mm[0, :, 1]
         doc.update(lateral_uncertainty(problem.robot, ev.q[0], lat, problem.force, problem.torque))
     doc |= own_margins(problem, P, ev, doc["S_P"])  # issue #22: mean S, spacing, margins
+    doc["legs"] = leg_records(problem, ev)  # issue #26: a bad leg cannot hide in a sum
     if tolerance_check:  # issue #22: how robust the placement is
         box = problem if problem.robust else replace(problem, tolerance=RECOMMENDED_BOX)
         with compile_notice():
@@ -166,6 +173,9 @@ def evaluate(placement, points_file, tolerance_check, samples, sample_seed, as_j
                 f"  cell intrusion of fixture or seam (floor, robot keep-out, obstacles): "
                 f"{1e3 * doc['cell_violation']:.1f} mm"
             )
+    if len(doc["legs"]) > 1:
+        for leg in doc["legs"]:
+            click.echo(f"legs       {leg_text(leg)}")
     echo_margins(doc)
     if tolerance_check:
         for line in tolerance_lines(doc["tolerance"]):

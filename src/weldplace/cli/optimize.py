@@ -19,7 +19,7 @@ from weldplace.cli.options import (
     case_from_context,
     field_option,
 )
-from weldplace.objective.part import SUM, PartProblem, part_lines
+from weldplace.objective.part import SUM, PartProblem, leg_text, part_lines
 from weldplace.objective.robust import tolerance_lines
 from weldplace.optimize.settings import coerce
 from weldplace.results import compensate as comp_files
@@ -174,6 +174,9 @@ def optimize(
             f"({record['ik_violations']} seam points fail, cell intrusion "
             f"{1e3 * record['cell_violation']:.0f} mm)"
         )
+    if len(record.get("legs", ())) > 1:
+        for leg in record["legs"]:
+            click.echo(f"legs       {leg_text(leg)}")
     if "tolerance" in record:
         for line in tolerance_lines(record["tolerance"]):
             click.echo(line)

@@ -18,7 +18,7 @@ from weldplace.errors import InputError, StudyError
 from weldplace.files import dump_json
 from weldplace.io import write_csv_atomic, write_text_atomic
 from weldplace.objective.margins import placement_margins, spacing_record
-from weldplace.objective.part import PartProblem, part_record
+from weldplace.objective.part import PartProblem, leg_records, part_record
 from weldplace.objective.report import POINT_COLUMNS, point_rows
 from weldplace.objective.robust import sample_box
 from weldplace.objective.spec import ProblemSpec
@@ -133,6 +133,7 @@ def run_record(
         "pose_matrix": placement_pose(np.array(rec["placement"])).tolist(),
         "angle_convention": convention_doc(problem.robot),  # of points.csv
         **own_margins(run, problem, rec),
+        **({} if ev.q is None else {"legs": leg_records(problem, ev)}),  # issue #26
     }
 
 
