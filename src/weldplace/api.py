@@ -35,6 +35,7 @@ from weldplace.errors import InputError
 from weldplace.objective.compensate import CompensatedPath, compensate_placement
 from weldplace.objective.modes import SeamModes
 from weldplace.objective.modes import seam_modes as _seam_modes
+from weldplace.objective.part import PartEvaluation, PartProblem
 from weldplace.objective.problem import Evaluation, Problem
 from weldplace.objective.spec import ProblemSpec
 from weldplace.optimize.settings import coerce
@@ -55,7 +56,7 @@ __all__ = [
 ]
 
 #: what the functions accept as a case
-CaseLike = ProblemSpec | Case | Problem
+CaseLike = ProblemSpec | Case | Problem | PartProblem
 
 #: case-file key ``"[section] key"`` → the `ProblemSpec` attribute it sets
 _ATTR_OF = {f"[{s}] {f.key}": f.attr for s, flds in SECTIONS.items() for f in flds if f.attr}
@@ -123,13 +124,16 @@ def spec(**values) -> ProblemSpec:
     for key in ("lower", "upper"):
         if key in values:
             values[key] = tuple(values[key])
+    if isinstance(values.get("seams"), list | tuple):  # a part: one dict per seam
+        values["seams"] = tuple(dict(s) if isinstance(s, dict) else s for s in values["seams"])
     return check_spec(ProblemSpec(**values))
 
 
-def problem(case: CaseLike | None = None, **values) -> Problem:
+def problem(case: CaseLike | None = None, **values) -> Problem | PartProblem:
     """The built `Problem` (robot and seam files read, SI units) of ``case`` (default: the
-    built-in default case), with ``values`` changed as in `spec`."""
-    if isinstance(case, Problem):
+    built-in default case), with ``values`` changed as in `spec`; of a case of several
+    seams (``seams``, ``[[seam]]``) the `PartProblem` (docs/multiseam.md)."""
+    if isinstance(case, Problem | PartProblem):
         if values:
             raise InputError("a built Problem cannot be changed: pass its ProblemSpec")
         return case
@@ -165,13 +169,15 @@ def _placement(P) -> np.ndarray:
     return x
 
 
-def evaluate(case: CaseLike | None, placement) -> Evaluation:
+def evaluate(case: CaseLike | None, placement) -> Evaluation | PartEvaluation:
     """S_P, feasibility and the per-point table of ``placement`` (6,) or a batch (m, 6).
 
     Returns an `Evaluation` of ``m`` placements (one for a single placement):
     ``ev.feasible[0]``, ``ev.S_P[0]``, per point ``ev.S[0]``, ``ev.L_e[0]`` [N/µm],
     ``ev.q[0]`` [rad], ``ev.reason[0]`` (0 where the point is fine),
-    ``ev.max_lateral_deviation_mm[0]``. As ``weldplace evaluate``.
+    ``ev.max_lateral_deviation_mm[0]``. As ``weldplace evaluate``. A case of several seams
+    gives a `PartEvaluation`: ``ev.seams[i]`` each seam's `Evaluation`, ``ev.feasible``,
+    ``ev.S_P_sum``, ``ev.weakest`` combined.
     """
     return problem(case).evaluate(_placement(placement))
 
@@ -235,7 +241,7 @@ def compensate(
         or not (1 <= max_iterations <= 1000)
     ):
         raise InputError(f"max_iterations: must be an integer in [1, 1000], got {max_iterations!r}")
-    return compensate_placement(problem(case), _one(placement), max_iterations)
+    return compensate_placement(_single(case, "compensate"), _one(placement), max_iterations)
 
 
 def seam_modes(case: CaseLike | None, placement) -> SeamModes:
@@ -247,7 +253,15 @@ def seam_modes(case: CaseLike | None, placement) -> SeamModes:
     `weldplace.objective.modes.modes_doc(sm, rpm, margin_pct)`. Needs link inertias in the
     robot file (`RobotFileError` otherwise; fsw-heavy's are estimates).
     """
-    return _seam_modes(problem(case), _one(placement))
+    return _seam_modes(_single(case, "seam_modes"), _one(placement))
+
+
+def _single(case, what: str) -> Problem:
+    """The `Problem` of a single-seam case; a part is refused (docs/multiseam.md)."""
+    p = problem(case)
+    if isinstance(p, PartProblem):
+        raise InputError(f"{what}: takes a case of one seam; this one has {p.n_seams}")
+    return p
 
 
 def _one(placement) -> np.ndarray:

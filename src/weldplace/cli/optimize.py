@@ -103,6 +103,11 @@ def optimize(
         raise click.BadParameter(
             "needs --out DIR for the compensated path", param_hint="--compensate"
         )
+    if with_compensation and isinstance(problem, PartProblem):
+        raise click.BadParameter(
+            f"takes a case of one seam; this one has {problem.n_seams} (docs/multiseam.md)",
+            param_hint="--compensate",
+        )
     if compensate_max_iter is not None and not with_compensation:
         raise click.BadParameter("applies to --compensate only", param_hint="--max-iter")
     show = sys.stderr.isatty() and not as_json

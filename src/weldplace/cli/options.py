@@ -234,7 +234,8 @@ def case_command(
                     f"{ctx.info_name} takes one seam; this case has {len(spec.seams)} "
                     "([[seam]] tables or --seam given more than once)",
                     f"of several seams, {' and '.join(PART_COMMANDS)} take a whole part "
-                    "(docs/multiseam.md); give one --seam here",
+                    "(docs/multiseam.md); give "
+                    + ("one --seam here" if seam else "this command a case of one seam"),
                 )
             if "spec" in wants:
                 kw["spec"] = spec
