@@ -167,6 +167,19 @@ def test_one_seam_commands_refuse_a_part(panel, optimum):
     res = run("modes", "--case", panel / "part.toml", *x)
     assert_clean_error(res, 2, as_json=False)
     assert "modes takes one seam; this case has 3" in res.output
-    res = run("report", optimum[1])
-    assert_clean_error(res, 2, as_json=False)
-    assert "a run of a part of 3 seams" in res.output
+    for command in (["view", optimum[1]], ["export", optimum[1], "--post", "kuka-krl"]):
+        res = run(*command)
+        assert_clean_error(res, 2, as_json=False)
+        assert "a run of a part of 3 seams" in res.output
+
+
+def test_report_has_one_section_per_seam(optimum):
+    doc, out = optimum
+    res = run("report", out)
+    assert res.exit_code == 0, res.output
+    page = (out / "report.html").read_text()
+    for k, label in enumerate(("front", "side", "back"), start=1):
+        mark = " — the weakest seam" if doc["seams"][k - 1]["weakest"] else ""
+        assert f"Seam {k}: {label}{mark}</h2>" in page
+        assert f"<b>S_P = {doc['seams'][k - 1]['S_P']:.2f}</b> over" in page
+    assert page.count("the weakest seam</h2>") == 1

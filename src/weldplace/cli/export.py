@@ -102,8 +102,10 @@ def export(
     Configuration data follow docs/export.md. Nothing is written when a check fails.
     """
     from weldplace import results
+    from weldplace.results.run import refuse_part
 
     res = results.open(folder)
+    refuse_part(res, "export")
     given = {}
     for attr in OVERRIDES:
         value = process[OPTION_FIELDS[attr].param_name]

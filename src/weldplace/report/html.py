@@ -15,6 +15,7 @@ from weldplace.cell.placement import UNITS, VARIABLES, placement_pose, shown
 from weldplace.io import check_targets, write_text_atomic
 from weldplace.objective.margins import margins_lines, placement_margins, spacing_record
 from weldplace.objective.modes import seam_modes
+from weldplace.objective.part import PartProblem, part_record
 from weldplace.objective.report import (
     ellipsoid_at,
     obstacle_shapes,
@@ -296,7 +297,65 @@ def _pareto_of_run(folder: Path, img) -> list[str]:
     return [pareto_section(folder, doc, img)]
 
 
+def _part_page(res, img) -> tuple[str, list[str]]:
+    """A part's run (issue #26): the part's setup, one row per seam (the weakest marked),
+    then one section per seam: its legs and its placement section."""
+    part, r, spec = res.problem, res.record, res.spec
+    P = np.array(r["placement"], dtype=float)
+    ev = part.evaluate(P)
+    rec = part_record(part, ev)
+    bounds = ", ".join(
+        f"{v} = {lo:g}" if lo == hi else f"{v} ∈ [{lo:g}, {hi:g}]"
+        for v, lo, hi in zip(VARIABLES, spec.lower, spec.upper, strict=True)
+    )
+    setup = [
+        ["robot", f"{part.robot.name} ({part.robot.source})"],
+        ["seams", f"{part.n_seams}, {part.n_points} points, welded in this order"],
+        ["combine", rec["combine"]],
+        ["bounds (m, °)", bounds],
+        ["cell", "off (the paper's bare problem)" if not spec.cell else "on"],
+        ["arm and tool collision", part.collision_note or "checked"],
+    ]
+    body = ["<h2>Setup</h2>" + table(["", ""], setup, left=2)]
+    rows = []
+    for k, s in enumerate(rec["seams"], start=1):
+        rows.append([
+            k, html.escape(s["label"]), html.escape(s["seam"]), s["n_points"],
+            fmt(s["S_P"], ".2f"), fmt(s["mean_S"], ".4f"), fmt(s["S_min"], ".4f"),
+            "yes" if s["feasible"] else "NO", s["configuration"],
+            fmt(s["max_lateral_deviation_mm"], ".3f"), "weakest" if s["weakest"] else "",
+        ])  # fmt: skip
+    head = ["seam", "label", "file", "points", "S_P", "mean S", "min S", "feasible",
+            "configuration", "max |lateral| [mm]", ""]  # fmt: skip
+    total = (
+        f"<p><b>Σ S_P = {rec['S_P_sum']:.2f}</b>, weakest seam {rec['weakest_seam']} "
+        f"(mean S {rec['weakest_mean_S']:.4f}); feasible for every seam.</p>"
+        if rec["feasible"]
+        else "<p><b>INFEASIBLE</b> for at least one seam.</p>"
+    )
+    body.append("<h2>Seams</h2>" + total + table(head, rows))
+    for k, (p, s) in enumerate(zip(part.problems, rec["seams"], strict=True), start=1):
+        mark = " — the weakest seam" if s["weakest"] else ""
+        legs = table(
+            ["leg", "points", "length [mm]", "mean S", "min S", "max |lateral| [mm]"],
+            [[g["leg"], f"{g['first_point']}-{g['last_point']}", f"{g['length_mm']:.0f}",
+              fmt(g["mean_S"], ".4f"), fmt(g["S_min"], ".4f"),
+              fmt(g["max_lateral_deviation_mm"], ".3f")] for g in s["legs"]],
+        )  # fmt: skip
+
+        def seam_img(fig, alt, name, k=k):
+            return img(fig, f"seam {k}: {alt}", f"seam{k}_{name}")
+
+        one = {"placement": r["placement"], "configuration": s["configuration"]}
+        section = _placement_section(p, one, f"Seam {k}: {s['label']}{mark}", seam_img)
+        body.append(section + "<p>Legs (split at corners sharper than 30°):</p>" + legs)
+    title = f"Placement of a part of {part.n_seams} seams ({r['method']}, seed {r['seed']})"
+    return title, body
+
+
 def _run_page(res, img) -> tuple[str, list[str]]:
+    if isinstance(res.problem, PartProblem):
+        return _part_page(res, img)
     r = res.record
     title = f"Placement of {res.problem.seam.name} ({r['method']}, seed {r['seed']})"
     body = [
@@ -378,9 +437,12 @@ def build_report(folder: str | Path) -> Path:
     res = results.open(folder)
     out = folder / REPORT_FILE
     check_targets([out, folder / FIGURES_DIR], dirs=(folder / FIGURES_DIR,))
-    scene = scene_of(res)
-    scene.triads += program_triads(folder)
-    view = "<h2>Interactive cell view</h2>" + view_html(scene)
+    if isinstance(getattr(res, "problem", None), PartProblem):  # no 3D view of a part yet
+        view = '<p class="note">The 3D view takes a run of one seam in this version.</p>'
+    else:
+        scene = scene_of(res)
+        scene.triads += program_triads(folder)
+        view = "<h2>Interactive cell view</h2>" + view_html(scene)
     img = Figures(folder / FIGURES_DIR)
     title, body = PAGES[res.kind](res, img)
     body = [*body, *programs_section(folder)]

@@ -30,6 +30,7 @@ from weldplace.report.scene import (
 from weldplace.results.map import RESULT_FILE as MAP_FILE
 from weldplace.results.map import MapFolder, read_map
 from weldplace.results.positioner import PositionerFolder
+from weldplace.results.run import refuse_part
 from weldplace.robot.ik import CONFIGURATIONS
 from weldplace.robot.modes import HARMONICS, margin
 
@@ -102,6 +103,7 @@ def scene_of(res) -> Scene:
     (``map.json``), or a map folder alone."""
     if not hasattr(res, "kind"):
         res = results.open(res)
+    refuse_part(res, "the 3D view")
     if isinstance(res, MapFolder):
         return map_scene(res)
     if isinstance(res, PositionerFolder):

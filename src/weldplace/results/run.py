@@ -199,7 +199,24 @@ class RunFolder:
     @property
     def title(self) -> str:
         r = self.record
-        return f"{self.problem.seam.name}: placement by {r['method']}, seed {r['seed']}"
+        what = (
+            f"a part of {self.problem.n_seams} seams"
+            if isinstance(self.problem, PartProblem)
+            else self.problem.seam.name
+        )
+        return f"{what}: placement by {r['method']}, seed {r['seed']}"
+
+
+def refuse_part(res, what: str) -> None:
+    """One line for a command that takes one seam, given a part's results folder."""
+    problem = getattr(res, "problem", None)
+    if isinstance(problem, PartProblem):
+        raise InputError(
+            f"{res.folder}: a run of a part of {problem.n_seams} seams: {what} takes a run of "
+            "one seam in this version",
+            "weldplace report FOLDER gives every seam; result.json and points.csv hold them "
+            "(docs/multiseam.md)",
+        )
 
 
 def read_run(folder: Path) -> RunFolder:
@@ -207,12 +224,5 @@ def read_run(folder: Path) -> RunFolder:
     folder = Path(folder)
     path = folder / RESULT_FILE
     record = load_run_record(path, ("problem", *RECORD_KEYS))
-    seams = record["problem"].get("seams") if isinstance(record["problem"], dict) else None
-    if seams:
-        raise InputError(
-            f"{folder}: a run of a part of {len(seams)} seams: report, view and export take "
-            "a run of one seam in this version",
-            "its result.json and points.csv hold every seam (docs/multiseam.md)",
-        )
     spec, problem = record_problem(path, record)
     return RunFolder(folder, record, spec, problem)
