@@ -18,6 +18,7 @@ from weldplace.errors import InputError, StudyError
 from weldplace.files import dump_json
 from weldplace.io import write_csv_atomic, write_text_atomic
 from weldplace.objective.margins import placement_margins, spacing_record
+from weldplace.objective.part import PartProblem, leg_records, part_record
 from weldplace.objective.report import POINT_COLUMNS, point_rows
 from weldplace.objective.robust import sample_box
 from weldplace.objective.spec import ProblemSpec
@@ -103,6 +104,17 @@ def run_record(
     ``result.json`` holds and ``optimize --json`` prints. ``extra``: keys of the command
     (the resonance constraint, say) added as given."""
     rec = run.record()
+    if isinstance(problem, PartProblem):
+        return {
+            **rec,
+            "lateral_model": LATERAL_MODEL,
+            **(extra or {}),
+            "budget": budget,
+            **case_fields(spec),
+            "pose_matrix": placement_pose(np.array(rec["placement"])).tolist(),
+            "angle_convention": convention_doc(problem.robot),
+            **part_summary(problem, run.evaluation),
+        }
     ev = run.evaluation  # ± from the robot file's stiffness uncertainty, where it has one
     unc = {}
     if rec["feasible"] and ev.q is not None:
@@ -121,7 +133,26 @@ def run_record(
         "pose_matrix": placement_pose(np.array(rec["placement"])).tolist(),
         "angle_convention": convention_doc(problem.robot),  # of points.csv
         **own_margins(run, problem, rec),
+        **({} if ev.q is None else {"legs": leg_records(problem, ev)}),  # issue #26
     }
+
+
+def part_summary(part: PartProblem, ev, row: int = 0) -> dict:
+    """A part's keys of a record (issue #26): ``combine``, ``n_seams``, ``n_points`` (all
+    seams), ``S_P_sum``, ``weakest_seam``, ``weakest_mean_S``, ``seams`` (per seam, with
+    its legs; `objective.part.part_record`)."""
+    rec = part_record(part, ev, row)
+    del rec["feasible"], rec["max_lateral_deviation_mm"], rec["value"]
+    return {**rec, "n_points": part.n_points}
+
+
+def part_point_rows(part: PartProblem, x, ev) -> list[dict]:
+    """points.csv of a part: every seam's rows (`point_rows`), ``seam`` (1-based) first."""
+    return [
+        {"seam": k, **row}
+        for k, (p, e) in enumerate(zip(part.problems, ev.seams, strict=True), start=1)
+        for row in point_rows(p, x, e)
+    ]
 
 
 def own_margins(run, problem, rec: dict) -> dict:
@@ -141,9 +172,12 @@ def write_run(folder: Path, record: dict, run, problem, case: Case) -> dict:
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     record = {**record, "case": write_case_folder(folder, case).name}
-    write_csv_atomic(
-        folder / POINTS_FILE, point_rows(problem, run.result.x, run.evaluation), POINT_COLUMNS
-    )
+    if isinstance(problem, PartProblem):
+        rows = part_point_rows(problem, run.result.x, run.evaluation)
+        write_csv_atomic(folder / POINTS_FILE, rows, ("seam", *POINT_COLUMNS))
+    else:
+        rows = point_rows(problem, run.result.x, run.evaluation)
+        write_csv_atomic(folder / POINTS_FILE, rows, POINT_COLUMNS)
     write_text_atomic(folder / RESULT_FILE, dump_json(record) + "\n")
     return record
 
@@ -165,7 +199,24 @@ class RunFolder:
     @property
     def title(self) -> str:
         r = self.record
-        return f"{self.problem.seam.name}: placement by {r['method']}, seed {r['seed']}"
+        what = (
+            f"a part of {self.problem.n_seams} seams"
+            if isinstance(self.problem, PartProblem)
+            else self.problem.seam.name
+        )
+        return f"{what}: placement by {r['method']}, seed {r['seed']}"
+
+
+def refuse_part(res, what: str) -> None:
+    """One line for a command that takes one seam, given a part's results folder."""
+    problem = getattr(res, "problem", None)
+    if isinstance(problem, PartProblem):
+        raise InputError(
+            f"{res.folder}: a run of a part of {problem.n_seams} seams: {what} takes a run of "
+            "one seam in this version",
+            "weldplace report FOLDER gives every seam; result.json and points.csv hold them "
+            "(docs/multiseam.md)",
+        )
 
 
 def read_run(folder: Path) -> RunFolder:
