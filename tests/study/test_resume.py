@@ -112,7 +112,9 @@ def _study_process(out: Path):
         proc.wait()
 
 
-def _wait(cond, timeout=120.0):
+def _wait(cond, timeout=300.0):
+    """Until ``cond()``; the study's first run may take minutes on a loaded 2-core machine
+    (the suite runs two files at once): what is timed is the stop, not this wait."""
     t0 = time.monotonic()
     while not cond():
         assert time.monotonic() - t0 < timeout
@@ -168,7 +170,8 @@ def test_workers_exit_when_the_parent_is_killed(tmp_path):
         time.sleep(0.5)
         proc.kill()
         proc.wait()
-        _wait(lambda: not any(_running(k) for k in kids), timeout=10.0)
+        # a worker notices its parent gone at its next poll: seconds, more under load
+        _wait(lambda: not any(_running(k) for k in kids), timeout=30.0)
 
 
 def test_resume_diff_shows_where_obstacle_lists_differ(tmp_path):
