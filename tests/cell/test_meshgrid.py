@@ -1,10 +1,20 @@
 """Signed-distance grids of meshes (cell/meshgrid.py) against trimesh's exact distance."""
 
+import math
+
 import numpy as np
 import pytest
 import trimesh
 
-from weldplace.cell.meshgrid import capsule_clearance, distances, load_mesh, mesh_grid
+from weldplace.cell import meshgrid
+from weldplace.cell.meshgrid import (
+    BASE,
+    WORKPIECE,
+    capsule_clearance,
+    distances,
+    load_mesh,
+    mesh_grid,
+)
 from weldplace.errors import InputError
 
 
@@ -19,33 +29,43 @@ def part():
 
 @pytest.fixture(scope="module")
 def grid(part):
-    return mesh_grid(part, 0.01)
+    return mesh_grid(part, 0.01, pad=0.08)
+
+
+def exact(mesh, pts):
+    return -trimesh.proximity.signed_distance(mesh, pts)  # trimesh: positive inside
 
 
 def test_lookup_within_its_bound_of_the_exact_distance(part, grid):
     rng = np.random.default_rng(0)
     lo, hi = grid.origin, grid.origin + grid.h * (np.array(grid.values.shape) - 1)
     pts = rng.uniform(lo, hi, (3000, 3))
-    exact = -trimesh.proximity.signed_distance(part, pts)
-    err = np.abs(distances(grid, pts) - exact)
+    ex = exact(part, pts)
+    err = distances(grid, pts) - ex
+    h = grid.h
+    # never above the truth by more than the bound; below it by at most √3 h more (beyond
+    # the exact band) and by no more than the bound near the surface
     assert err.max() <= grid.bound + 1e-12
+    assert err.min() >= -grid.bound - math.sqrt(3) * h - 1e-12
+    near = np.abs(ex) <= (meshgrid.BAND - math.sqrt(3)) * h
+    assert near.sum() > 100
+    assert np.abs(err[near]).max() <= grid.bound + 1e-12
     assert grid.bound == pytest.approx(0.5 * np.sqrt(3) * 0.01)
     # the bound is not loose by orders of magnitude: near edges the error is a fair share
-    assert err.max() > 0.05 * grid.bound
-    # at the grid points the lookup is the exact value
-    idx = np.array([[3, 4, 5], [10, 7, 2]])
+    assert np.abs(err[near]).max() > 0.05 * grid.bound
+    # at grid points near the surface the lookup is the exact value, sign included
+    idx = np.argwhere(np.abs(grid.values) < 0.02)[::50]
     at = grid.origin + grid.h * idx
-    np.testing.assert_allclose(distances(grid, at), -trimesh.proximity.signed_distance(part, at),
-                               atol=1e-12)  # fmt: skip
+    np.testing.assert_allclose(distances(grid, at), exact(part, at), atol=1e-9)
+    assert (distances(grid, at) < 0).any() and (distances(grid, at) > 0).any()
 
 
 def test_outside_the_grid_a_lower_bound(part, grid):
     rng = np.random.default_rng(1)
     d = rng.normal(size=(200, 3))
     pts = d / np.linalg.norm(d, axis=1, keepdims=True) * rng.uniform(0.3, 2.0, (200, 1))
-    exact = -trimesh.proximity.signed_distance(part, pts)
     got = distances(grid, pts)
-    assert np.all(got <= exact + 1e-12) and np.all(got > 0)
+    assert np.all(got <= exact(part, pts) + 1e-12) and np.all(got > 0)
 
 
 def test_capsule_clearance_within_its_bound(part, grid):
@@ -53,19 +73,63 @@ def test_capsule_clearance_within_its_bound(part, grid):
     distance over 400 points of the segment, minus the radius)."""
     rng = np.random.default_rng(2)
     lo, hi = grid.origin, grid.origin + grid.h * (np.array(grid.values.shape) - 1)
-    inside = 0
+    h, inside = grid.h, 0
     for _ in range(60):
         a = rng.uniform(-0.15, 0.15, 3) * [1, 1, 0.4]
         b = a + rng.normal(size=3) * [0.06, 0.06, 0.02]
         r = rng.uniform(0.005, 0.05)
         s = np.linspace(0.0, 1.0, 400)[:, None]
-        exact = (-trimesh.proximity.signed_distance(part, a + s * (b - a))).min() - r
-        got = capsule_clearance(grid.values, grid.origin, grid.h, grid.pad, a, b, r)
-        assert got <= exact + grid.capsule_bound + 1e-9  # never much more clearance than true
+        true = exact(part, a + s * (b - a)).min() - r
+        got = capsule_clearance(grid, a, b, r)
+        assert got <= true + grid.capsule_bound + 1e-9  # never much more clearance than true
         if np.all((a >= lo) & (a <= hi) & (b >= lo) & (b <= hi)):
             inside += 1
-            assert abs(got - exact) <= grid.capsule_bound + 1e-9
+            assert got >= true - grid.bound - math.sqrt(3) * h - 1e-9
+            if true + r <= (meshgrid.BAND - math.sqrt(3)) * h:
+                assert abs(got - true) <= grid.capsule_bound + 1e-9
+        # with a best so far, only what is nearer is reported: nothing, well below the truth
+        assert capsule_clearance(grid, a, b, r, best=got - 0.05) == pytest.approx(
+            got - 0.05, abs=1e-12
+        )
+        assert capsule_clearance(grid, a, b, r, best=got + 0.01) <= got + grid.capsule_bound
     assert inside >= 10
+
+
+def test_placed_meshes_against_trimesh(part, grid):
+    """`mesh_clearance` with the mesh posed in the base or the workpiece frame (placed by a
+    random rotation and translation) against trimesh on the mesh moved there."""
+    rng = np.random.default_rng(3)
+
+    def rot(v):
+        k = v / np.linalg.norm(v)
+        K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+        t = np.linalg.norm(v)
+        return np.eye(3) + math.sin(t) * K + (1 - math.cos(t)) * K @ K
+
+    checked = 0
+    for frame in (BASE, WORKPIECE):
+        pose = np.eye(4)
+        pose[:3, :3], pose[:3, 3] = rot(rng.normal(size=3)), rng.uniform(-0.5, 0.5, 3)
+        v = np.asarray(part.vertices)
+        rows, values, _ = meshgrid.pack_grids([(frame, pose, grid, v)])
+        for _ in range(20):
+            Rf, tf = rot(rng.normal(size=3)), rng.uniform(-1, 1, 3)
+            T = pose if frame == BASE else np.block([[Rf, tf[:, None]], [0, 0, 0, 1]]) @ pose
+            moved = part.copy()
+            moved.apply_transform(T)
+            centre = T[:3, 3] + rng.normal(size=3) * 0.06
+            a, b = centre + rng.normal(size=3) * 0.05, centre + rng.normal(size=3) * 0.05
+            r = rng.uniform(0.005, 0.03)
+            s = np.linspace(0.0, 1.0, 300)[:, None]
+            true = exact(moved, a + s * (b - a)).min() - r
+            c, code = meshgrid.mesh_clearance(
+                rows, values, Rf, tf, tuple(a), tuple(b), r, np.inf, -1, 3, 5
+            )
+            assert code == 3 + 8 * 5
+            assert true - grid.bound - math.sqrt(3) * grid.h - 1e-9 <= c
+            assert c <= true + grid.capsule_bound + 1e-9
+            checked += 1
+    assert checked == 40
 
 
 def test_bad_meshes(tmp_path):
@@ -82,5 +146,6 @@ def test_bad_meshes(tmp_path):
     closed = trimesh.creation.box((1, 1, 1))
     closed.export(tmp_path / "box.stl")
     assert load_mesh(tmp_path / "box.stl").is_watertight
+    assert load_mesh(tmp_path / "box.stl", 1e-3).extents == pytest.approx([1e-3] * 3)
     with pytest.raises(InputError, match="exceeds"):
         mesh_grid(closed, 1e-4)

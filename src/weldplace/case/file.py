@@ -23,6 +23,7 @@ from weldplace.case.schema import (
     SECTIONS,
     described,
 )
+from weldplace.cell.meshes import MeshObstacle
 from weldplace.cell.obstacles import Box, Cylinder
 from weldplace.cell.placement import PAPER_BOUNDS, VARIABLES, Bounds
 from weldplace.errors import CaseFileError, WeldplaceError
@@ -130,7 +131,7 @@ def read_case(path: str | Path) -> Case:
     for name, flds in SECTIONS.items():
         table = r.section(doc, name)
         extra = (
-            ["box", "cylinder"] if name == "cell" else ["settings"] if name == "optimizer" else []
+            list(OBSTACLE_FIELDS) if name == "cell" else ["settings"] if name == "optimizer" else []
         )
         r.unknown(table, [f.key for f in flds] + extra, name)
         for f in flds:
@@ -184,7 +185,7 @@ def _bounds(r: _Reader, table: dict):
 
 def _obstacles(r: _Reader, cell: dict) -> tuple:
     out = []
-    for kind, cls in (("box", Box), ("cylinder", Cylinder)):
+    for kind, cls in (("box", Box), ("cylinder", Cylinder), ("mesh", MeshObstacle)):
         rows = cell.get(kind, [])
         if not isinstance(rows, list):
             raise r.fail(f"[cell] {kind}", f"must be an array of tables [[cell.{kind}]]")
@@ -201,10 +202,18 @@ def _obstacles(r: _Reader, cell: dict) -> tuple:
                         raise r.fail(f"[{where}] {f.key}", f"missing ({described(f)})")
                     continue
                 kw[f.attr] = r.value(row[f.key], f.kind, f"[{where}] {f.key}")
+            if kind == "mesh":  # a file relative to the case file, checked now
+                path = (r.path.parent / kw["file"]).resolve()
+                if not path.is_file():
+                    raise r.fail(f"[{where}] file", f"no such mesh file {path}")
+                kw["file"] = str(path)
             try:
-                out.append(cls(**kw))
+                o = cls(**kw)
+                if kind == "mesh":
+                    o.mesh()
             except WeldplaceError as exc:
                 raise r.fail(f"[{where}]", str(exc)) from None
+            out.append(o)
     return tuple(out)
 
 
@@ -317,7 +326,9 @@ def case_text(case: Case = Case(), files: dict | None = None, title: str = "") -
 def _obstacle_lines(obstacles) -> list[str]:
     out = []
     for o in obstacles:
-        kind = "box" if isinstance(o, Box) else "cylinder"
+        kind = (
+            "box" if isinstance(o, Box) else "mesh" if isinstance(o, MeshObstacle) else "cylinder"
+        )
         out += ["", f"[[cell.{kind}]]"]
         for f in OBSTACLE_FIELDS[kind]:
             out.append(_line(f.key, getattr(o, f.attr), described(f)))

@@ -98,6 +98,25 @@ OBSTACLE_FIELDS: dict[str, tuple[Field, ...]] = {
                   "axis position x, y in the robot base frame", "m"),
         _obstacle("cylinder", "base_z", "base_z", "float", "height of its bottom", "m", True),
     ),
+    "mesh": (
+        _obstacle("mesh", "name", "name", "str", "unique name, used in the reasons"),
+        _obstacle("mesh", "file", "file", "str",
+                  "closed triangle mesh: STL, OBJ, PLY (trimesh) or a STEP/IGES body "
+                  "(relative to the case file)"),
+        _obstacle("mesh", "frame", "frame", "str",
+                  "base (the robot base frame) or workpiece (moves with the placement); "
+                  "default base", "", True),
+        _obstacle("mesh", "xyz_mm", "xyz_mm", "vector3",
+                  "origin of the mesh's coordinates in that frame; default 0 0 0", "mm", True),
+        _obstacle("mesh", "rpy_deg", "rpy_deg", "vector3",
+                  "rotations about x, y, z of that frame (Rz·Ry·Rx); default 0 0 0", "°", True),
+        _obstacle("mesh", "unit", "unit", "str",
+                  "length unit of the file's coordinates: mm, m or inch; default mm (STEP/IGES: "
+                  "always mm, as OpenCASCADE reads them)", "", True),
+        _obstacle("mesh", "grid_mm", "grid_mm", "float",
+                  "spacing of its signed-distance grid; the clearance error is at most "
+                  "(√3/2 + 1/4) × it (docs/model.md); default 5", "mm", True),
+    ),
 }  # fmt: skip
 #: what the writer puts above each section
 SECTION_HELP = {
@@ -107,7 +126,8 @@ SECTION_HELP = {
     "placement": "robot configuration and the continuity rule",
     "bounds": "placement P_w = [x, y, z, A, B, C]: workpiece origin [m], rotations about "
     "z, y, x [°]",
-    "cell": "the cell in the robot base frame; obstacles as [[cell.box]] and [[cell.cylinder]]",
+    "cell": "the cell in the robot base frame; obstacles as [[cell.box]], [[cell.cylinder]] "
+    "and [[cell.mesh]]",
     "objective": "what the search optimises, and the resonance constraint",
     "process": "the moves around the weld in an exported robot program (weldplace export)",
     "optimizer": "the search; method settings in [optimizer.settings] (docs/settings.md)",

@@ -1,4 +1,5 @@
-"""Obstacles in the cell: boxes and vertical cylinders in the robot base frame [m].
+"""Obstacles in the cell: boxes and vertical cylinders in the robot base frame [m], and
+triangle meshes (`cell.meshes`).
 
 The placed fixture box and the seam points must stay out of them, exactly as they stay
 out of the robot base keep-out (`cell.keepout`): the intrusion of a box obstacle into the
@@ -11,12 +12,13 @@ point's intrusion is its depth inside the obstacle. The arm and tool capsules
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
 from weldplace.cell.distance import point_box
 from weldplace.cell.keepout import box_axis_distance, box_corners
+from weldplace.cell.meshes import MeshObstacle
 from weldplace.errors import InputError
 from weldplace.jitcache import njit
 
@@ -102,18 +104,21 @@ def obstacle_arrays(obstacles) -> tuple[np.ndarray, np.ndarray]:
 
 
 def obstacle_names(obstacles) -> list[str]:
-    """Names in kernel order: boxes first, then cylinders (as `obstacle_arrays`)."""
-    return [o.name for o in obstacles if isinstance(o, Box)] + [
-        o.name for o in obstacles if isinstance(o, Cylinder)
-    ]
+    """Names in kernel order: boxes first, then cylinders (as `obstacle_arrays`), then
+    meshes (as `cell.meshes.mesh_arrays`)."""
+    return [o.name for kind in (Box, Cylinder, MeshObstacle) for o in obstacles
+            if isinstance(o, kind)]  # fmt: skip
 
 
 #: slack [m] added to every reach in `reachable_obstacles`: rounding never culls a touch
 CULL_SLACK = 1e-3
 
 
-def bounding_box(o) -> tuple[np.ndarray, np.ndarray]:
-    """``(lo, hi)`` (3,) [m]: the axis-aligned box in the base frame around obstacle ``o``."""
+def bounding_box(o) -> tuple[np.ndarray, np.ndarray] | None:
+    """``(lo, hi)`` (3,) [m]: the axis-aligned box in the base frame around obstacle ``o``
+    (None for a mesh in the workpiece frame: it moves with the placement)."""
+    if isinstance(o, MeshObstacle):
+        return o.base_box()
     if isinstance(o, Box):
         c, s = abs(math.cos(math.radians(o.yaw))), abs(math.sin(math.radians(o.yaw)))
         hx, hy, hz = (0.5 * v for v in o.size)
@@ -158,7 +163,11 @@ def reachable_obstacles(obstacles, reach: float, lo, hi, radius: float) -> tuple
     lo, hi, zero = np.asarray(lo, float), np.asarray(hi, float), np.zeros(3)
     keep = []
     for o in obstacles:
-        olo, ohi = bounding_box(o)
+        box = bounding_box(o)
+        if box is None:
+            keep.append(o)
+            continue
+        olo, ohi = box
         near_arm = _box_gap(olo, ohi, zero, zero) <= reach + CULL_SLACK
         if near_arm or _box_gap(olo, ohi, lo, hi) <= radius + CULL_SLACK:
             keep.append(o)
@@ -166,6 +175,8 @@ def reachable_obstacles(obstacles, reach: float, lo, hi, radius: float) -> tuple
 
 
 def obstacle_to_dict(o) -> dict:
+    if isinstance(o, MeshObstacle):
+        return {"kind": "mesh", **asdict(o), "xyz_mm": list(o.xyz_mm), "rpy_deg": list(o.rpy_deg)}
     if isinstance(o, Box):
         return {
             "kind": "box",
@@ -187,7 +198,7 @@ def obstacle_to_dict(o) -> dict:
 def obstacle_from_dict(d: dict):
     d = dict(d)
     kind = d.pop("kind")
-    return Box(**d) if kind == "box" else Cylinder(**d)
+    return {"box": Box, "cylinder": Cylinder, "mesh": MeshObstacle}[kind](**d)
 
 
 @njit(cache=True, inline="always")

@@ -25,6 +25,7 @@ from numba import literally, prange
 
 from weldplace.cell import collision
 from weldplace.cell.keepout import cell_violation
+from weldplace.cell.meshgrid import mesh_intrusion
 from weldplace.cell.obstacles import obstacle_intrusions
 from weldplace.jitcache import njit
 from weldplace.objective import between
@@ -558,6 +559,9 @@ def evaluate_batch(P, inp, out):
                 intr = np.empty(inp.boxes.shape[0] + inp.cyls.shape[0])
                 obstacle_intrusions(Rw, tw, inp.box, inp.has_box, pts, inp.boxes, inp.cyls, intr)
                 cell_viol[t] += intr.sum()
+            if inp.meshes.shape[0] > 0:  # seam points and fixture in base-frame meshes
+                M, V, W = inp.meshes, inp.mesh_values, inp.mesh_vertices
+                cell_viol[t] += mesh_intrusion(M, V, W, Rw, tw, inp.box, inp.has_box, pts)
         else:
             cell_viol[t] = 0.0
         Rb, tb = Rw, tw  # the placement in the base frame (cell and capsules)

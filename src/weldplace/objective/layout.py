@@ -14,6 +14,7 @@ from typing import NamedTuple
 import numpy as np
 
 from weldplace.cell import collision
+from weldplace.cell.meshes import grid_pad, mesh_arrays
 from weldplace.cell.obstacles import obstacle_arrays
 
 #: rows of the per-point buffer, by name: joint angles [rad], L_e [N/µm], L_a2, L_a3 [m],
@@ -81,6 +82,10 @@ class KernelInput(NamedTuple):
     margin: float  #: smallest clearance allowed
     # between the points (docs/model.md §15, `objective.between`)
     between_on: bool  #: check limits, reach and clearance along the segments too
+    # mesh obstacles (`cell.meshes`, `cell.meshgrid`): their targets follow the cylinders'
+    meshes: np.ndarray  #: (nm, meshgrid.ROW_WIDTH) one row per mesh (`meshgrid.pack_grids`)
+    mesh_values: np.ndarray  #: (N,) their signed-distance grids, flat
+    mesh_vertices: np.ndarray  #: (V, 3) their vertices, each in its mesh's own frame
 
 
 class KernelOutput(NamedTuple):
@@ -135,6 +140,8 @@ def pack(
     boxes, cyls = obstacle_arrays(cell.obstacles if cell.enabled else ())
     caps = getattr(robot, "capsules", None)
     caps = np.zeros((0, 8)) if caps is None else np.array(caps, dtype=float)  # writable copies:
+    pad = grid_pad(caps, cell.collision_margin)
+    meshes, mesh_values, mesh_vertices = mesh_arrays(cell.obstacles if cell.enabled else (), pad)
     return KernelInput(
         seam=np.ascontiguousarray(rows),
         d1=float(robot.d[0]),
@@ -175,6 +182,9 @@ def pack(
         spheres=collision.bounding_spheres(box, boxes, cyls),
         margin=float(cell.collision_margin),
         between_on=bool(between),
+        meshes=meshes,
+        mesh_values=mesh_values,
+        mesh_vertices=mesh_vertices,
     )
 
 

@@ -1,0 +1,135 @@
+"""Mesh obstacles: fixtures, clamps, the part, cell equipment as triangle meshes (STL, OBJ, PLY;
+STEP/IGES bodies), in the robot base frame or the workpiece frame (then they move with the
+placement), checked in the kernel through their signed-distance grids (`cell.meshgrid`).
+
+A `MeshObstacle` is small and picklable (file, frame, pose, unit, grid spacing): the grid is
+built when a problem is packed (`grid`) and kept per process, keyed by the file's content
+and the grid's settings.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from weldplace.cell import meshgrid
+from weldplace.errors import InputError
+from weldplace.files import sha256_file
+
+#: length units of a mesh file [m per unit]
+MESH_UNITS = {"mm": 1e-3, "m": 1.0, "inch": 0.0254}
+FRAMES = ("base", "workpiece")
+#: default grid spacing [mm]: the clearance error bound is (√3/2 + 1/4) of it
+DEFAULT_GRID_MM = 5.0
+#: how far [m] the grid reaches beyond the largest capsule radius plus the collision margin
+PAD_SLACK = 0.1
+
+
+def _vector(values, what: str) -> tuple[float, float, float]:
+    values = tuple(float(v) for v in values)
+    if len(values) != 3 or not all(math.isfinite(v) for v in values):
+        raise InputError(f"{what} must be 3 finite numbers, got {list(values)}")
+    return values
+
+
+@dataclass(frozen=True)
+class MeshObstacle:
+    """A closed triangle mesh ``file`` placed by ``xyz_mm`` [mm] and ``rpy_deg`` [°] (rotations
+    about x, y, z, applied as ``Rz · Ry · Rx``) in ``frame`` (``base`` or ``workpiece``);
+    the file's coordinates are in ``unit``; ``grid_mm`` the spacing of its distance grid."""
+
+    name: str
+    file: str
+    frame: str = "base"
+    xyz_mm: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    rpy_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    unit: str = "mm"
+    grid_mm: float = DEFAULT_GRID_MM
+
+    def __post_init__(self) -> None:
+        who = f"mesh {self.name!r}"
+        if self.frame not in FRAMES:
+            raise InputError(f"{who}: frame must be one of {', '.join(FRAMES)}, got {self.frame!r}")
+        if self.unit not in MESH_UNITS:
+            raise InputError(
+                f"{who}: unit must be one of {', '.join(MESH_UNITS)}, got {self.unit!r}"
+            )
+        object.__setattr__(self, "xyz_mm", _vector(self.xyz_mm, f"{who}: xyz_mm"))
+        object.__setattr__(self, "rpy_deg", _vector(self.rpy_deg, f"{who}: rpy_deg"))
+        g = float(self.grid_mm)
+        if not (math.isfinite(g) and 0.1 <= g <= 1000.0):
+            raise InputError(f"{who}: grid_mm must be in [0.1, 1000] mm, got {self.grid_mm}")
+        object.__setattr__(self, "grid_mm", g)
+        if not Path(self.file).is_file():
+            raise InputError(f"{who}: no such mesh file {self.file}")
+
+    @property
+    def pose(self) -> np.ndarray:
+        """The mesh's own frame in its frame: ``Trans(xyz) · Rz · Ry · Rx`` (4, 4) [m]."""
+        x, y, z = np.radians(self.rpy_deg)
+        cx, sx, cy, sy, cz, sz = np.cos(x), np.sin(x), np.cos(y), np.sin(y), np.cos(z), np.sin(z)
+        Rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
+        Ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
+        Rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
+        T = np.eye(4)
+        T[:3, :3] = Rz @ Ry @ Rx
+        T[:3, 3] = np.asarray(self.xyz_mm) * 1e-3
+        return T
+
+    @property
+    def frame_code(self) -> int:
+        return meshgrid.BASE if self.frame == "base" else meshgrid.WORKPIECE
+
+    def mesh(self):
+        """The trimesh in metres, in its own frame (`meshgrid.load_mesh`)."""
+        return _mesh(str(Path(self.file).resolve()), sha256_file(self.file), self.unit)
+
+    def grid(self, pad: float) -> meshgrid.MeshGrid:
+        """Its signed-distance grid reaching ``pad`` [m] beyond the mesh (kept per process)."""
+        key = (str(Path(self.file).resolve()), sha256_file(self.file), self.unit)
+        return _grid(*key, self.grid_mm * 1e-3, round(float(pad), 6))
+
+    def base_box(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """``(lo, hi)`` (3,) [m]: the box in the base frame around a base-frame mesh (None
+        for a workpiece mesh: it moves with the placement)."""
+        if self.frame != "base":
+            return None
+        v = np.asarray(self.mesh().vertices)
+        T = self.pose
+        w = v @ T[:3, :3].T + T[:3, 3]
+        return w.min(axis=0), w.max(axis=0)
+
+
+@functools.lru_cache(maxsize=16)
+def _mesh(path: str, sha: str, unit: str):
+    cad = Path(path).suffix.lower() in (".step", ".stp", ".iges", ".igs")
+    return meshgrid.load_mesh(path, 1e-3 if cad else MESH_UNITS[unit])  # OCP reads mm
+
+
+@functools.lru_cache(maxsize=16)
+def _grid(path: str, sha: str, unit: str, h: float, pad: float) -> meshgrid.MeshGrid:
+    return meshgrid.mesh_grid(_mesh(path, sha, unit), h, pad)
+
+
+def grid_pad(caps, margin: float) -> float:
+    """How far [m] the grids must reach beyond their meshes: the largest capsule radius
+    plus the collision margin plus `PAD_SLACK`, so that a capsule outside a grid clears its
+    mesh by more than the margin (the lookup there is a lower bound)."""
+    caps = np.asarray(caps, dtype=float).reshape(-1, 8)
+    r = float(caps[:, 7].max()) if len(caps) else 0.0
+    return r + margin + PAD_SLACK
+
+
+def mesh_arrays(obstacles, pad: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The kernel's ``(rows, values, vertices)`` for the `MeshObstacle` among
+    ``obstacles``, in their order (`meshgrid.pack_grids`)."""
+    items = [
+        (o.frame_code, o.pose, o.grid(pad), np.asarray(o.mesh().vertices))
+        for o in obstacles
+        if isinstance(o, MeshObstacle)
+    ]
+    return meshgrid.pack_grids(items)
