@@ -128,8 +128,21 @@ def mesh_arrays(obstacles, pad: float) -> tuple[np.ndarray, np.ndarray, np.ndarr
     """The kernel's ``(rows, values, vertices)`` for the `MeshObstacle` among
     ``obstacles``, in their order (`meshgrid.pack_grids`)."""
     items = [
-        (o.frame_code, o.pose, o.grid(pad), np.asarray(o.mesh().vertices))
+        (o.frame_code, o.pose, o.grid(pad), probe_points(o.mesh(), o.grid_mm * 1e-3))
         for o in obstacles
         if isinstance(o, MeshObstacle)
     ]
     return meshgrid.pack_grids(items)
+
+
+def probe_points(mesh, step: float) -> np.ndarray:
+    """``(k, 3)`` [m]: the mesh's vertices and points every ``step`` along its edges, which
+    the fixture box must not hold (`meshgrid.mesh_intrusion`)."""
+    v = np.asarray(mesh.vertices, dtype=float)
+    out = [v]
+    for a, b in np.asarray(mesh.edges_unique):
+        k = math.ceil(np.linalg.norm(v[b] - v[a]) / step)
+        if k > 1:
+            s = np.arange(1, k)[:, None] / k
+            out.append(v[a] + s * (v[b] - v[a]))
+    return np.concatenate(out)

@@ -437,16 +437,39 @@ def mesh_clearance(rows, values, Rf, tf, a, b, r, best, code, f, first):
     return best, code
 
 
+@njit(cache=True, inline="always")
+def capsules_clearance(frames, caps, Rf, tf, rows, values, best, code, first):
+    """`mesh_clearance` of every capsule ``caps (k, 8)`` placed by ``frames`` (as in
+    `collision.point_clearance`), from ``(best, code)`` on."""
+    for k in range(caps.shape[0]):
+        f = int(caps[k, 0])
+        a0, a1, a2 = caps[k, 1], caps[k, 2], caps[k, 3]
+        b0, b1, b2 = caps[k, 4], caps[k, 5], caps[k, 6]
+        a = (
+            frames[f, 0, 0] * a0 + frames[f, 0, 1] * a1 + frames[f, 0, 2] * a2 + frames[f, 0, 3],
+            frames[f, 1, 0] * a0 + frames[f, 1, 1] * a1 + frames[f, 1, 2] * a2 + frames[f, 1, 3],
+            frames[f, 2, 0] * a0 + frames[f, 2, 1] * a1 + frames[f, 2, 2] * a2 + frames[f, 2, 3],
+        )
+        b = (
+            frames[f, 0, 0] * b0 + frames[f, 0, 1] * b1 + frames[f, 0, 2] * b2 + frames[f, 0, 3],
+            frames[f, 1, 0] * b0 + frames[f, 1, 1] * b1 + frames[f, 1, 2] * b2 + frames[f, 1, 3],
+            frames[f, 2, 0] * b0 + frames[f, 2, 1] * b1 + frames[f, 2, 2] * b2 + frames[f, 2, 3],
+        )
+        best, code = mesh_clearance(rows, values, Rf, tf, a, b, caps[k, 7], best, code, f, first)
+    return best, code
+
+
 @njit(cache=True)
 def mesh_intrusion(rows, values, vertices, Rf, tf, box, has_box, pts):
     """How deep [m] the placed fixture box (``box (2, 3)`` lo, hi in the workpiece frame,
     placed by ``Rf``, ``tf``; where ``has_box``) and the seam points ``pts (n, 3)`` (base
     frame) reach into the `BASE` meshes, summed over the meshes (0 where apart; workpiece
     meshes hold the part: fixture and seam may touch them). Per mesh the deepest of: a
-    seam point inside it; a mesh vertex inside the box; a point along the box's 12 edges
-    (every grid step) inside the mesh. Two boxes, or any pair where a corner or an edge of
-    one lies in the other, are caught; a mesh face crossing a fixture face with no vertex
-    or edge point inside the other is not."""
+    seam point inside it; one of its probe points (``vertices``: its vertices and points
+    every grid step along its edges, `cell.meshes.probe_points`) inside the box; a point
+    along the box's 12 edges (every grid step) inside the mesh. Where two solids overlap,
+    an edge of one passes through the other: caught, but for overlaps thinner than the
+    step."""
     hx, hy, hz = (
         0.5 * (box[1, 0] - box[0, 0]),
         0.5 * (box[1, 1] - box[0, 1]),

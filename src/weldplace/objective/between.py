@@ -26,6 +26,7 @@ import math
 import numpy as np
 
 from weldplace.cell import collision
+from weldplace.cell.meshgrid import capsules_clearance
 from weldplace.jitcache import njit
 from weldplace.objective.codes import Failure
 from weldplace.objective.layout import ROW_DEFICIT, ROW_Q
@@ -208,6 +209,7 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
                     + frames[f, r, 2] * inp.caps[m, 6]
                     + frames[f, r, 3]
                 )
+    first_mesh = collision.FIRST_OBSTACLE + inp.boxes.shape[0] + inp.cyls.shape[0]
     checked = np.zeros(n, dtype=np.bool_)  # segment i → i+1 checked
     move = np.zeros((n, k))  # per segment and capsule: D and dev [m]
     dev = np.zeros((n, k))
@@ -239,6 +241,11 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
                 frames, inp.caps[m : m + 1], Rf, tf, half, centre, inp.has_box, inp.boxes,
                 inp.cyls, spheres, inp.margin + need[i, m], br,
             )  # fmt: skip
+            if inp.meshes.shape[0] > 0:  # mesh obstacles (cell.meshgrid)
+                c, w = capsules_clearance(
+                    frames, inp.caps[m : m + 1], Rf, tf, inp.meshes, inp.mesh_values, c, w,
+                    first_mesh,
+                )  # fmt: skip
             clear[i, m] = c
             what[i, m] = w
             if c < best:

@@ -3,7 +3,8 @@
 Independent of the compiled `cell.distance`, `cell.obstacles` and `cell.collision`:
 segment distances by dense sampling followed by a ternary search of the convex distance
 along the segment; box–box penetration from the convex hull of the Minkowski difference
-(scipy); link frames from `robot.kinematics.fkine_all`. Slow; the tests tie the kernel
+(scipy); meshes by trimesh's exact point-to-mesh distance at dense points; link frames
+from `robot.kinematics.fkine_all`. Slow; the tests tie the kernel
 to it.
 """
 
@@ -14,6 +15,7 @@ import math
 
 import numpy as np
 
+from weldplace.cell.meshes import MeshObstacle
 from weldplace.cell.obstacles import Box
 from weldplace.robot.capsules import TOOL_FRAME
 
@@ -83,6 +85,9 @@ def segment_clearances(a, b, radius, Tw, fixture, obstacles, cutoff=math.inf) ->
         lo, hi = np.asarray(fixture[0]), np.asarray(fixture[1])
         out["fixture"] = segment_min(lambda p: box_signed_distance(p, lo, hi), la, lb, cut) - radius
     for o in obstacles:
+        if isinstance(o, MeshObstacle):
+            out[o.name] = mesh_segment_min(o, Tw, a, b, cut) - radius
+            continue
         if isinstance(o, Box):
             inv = np.linalg.inv(obstacle_pose(o))
             la, lb = inv[:3, :3] @ a + inv[:3, 3], inv[:3, :3] @ b + inv[:3, 3]
@@ -98,6 +103,29 @@ def segment_clearances(a, b, radius, Tw, fixture, obstacles, cutoff=math.inf) ->
             )
         out[o.name] = d - radius
     return out
+
+
+#: the spacing [m] of the exact distances along a segment in `mesh_segment_min`
+MESH_SAMPLE = 0.002
+
+
+def mesh_segment_min(o: MeshObstacle, Tw: np.ndarray, a, b, cutoff=math.inf) -> float:
+    """Smallest exact signed distance [m] (trimesh) from the segment ``a → b`` (base frame)
+    to mesh obstacle ``o`` (placed by ``Tw`` if in the workpiece frame), sampled every
+    `MESH_SAMPLE` (so within half of it of the true minimum); ``inf`` where its bounding
+    sphere is ``cutoff`` or more away."""
+    import trimesh
+
+    mesh = o.mesh().copy()
+    mesh.apply_transform(o.pose if o.frame == "base" else Tw @ o.pose)
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    centre = 0.5 * (mesh.bounds[0] + mesh.bounds[1])
+    radius = 0.5 * float(np.linalg.norm(mesh.bounds[1] - mesh.bounds[0]))
+    L = float(np.linalg.norm(b - a))
+    if np.linalg.norm(0.5 * (a + b) - centre) - radius - 0.5 * L >= cutoff:
+        return math.inf
+    s = np.linspace(0.0, 1.0, max(2, math.ceil(L / MESH_SAMPLE) + 1))[:, None]
+    return float(np.min(-trimesh.proximity.signed_distance(mesh, a + s * (b - a))))
 
 
 def capsule_ends(robot, q: np.ndarray) -> list[tuple[int, np.ndarray, np.ndarray, float]]:

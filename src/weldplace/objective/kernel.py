@@ -25,7 +25,7 @@ from numba import literally, prange
 
 from weldplace.cell import collision
 from weldplace.cell.keepout import cell_violation
-from weldplace.cell.meshgrid import mesh_intrusion
+from weldplace.cell.meshgrid import capsules_clearance, mesh_intrusion
 from weldplace.cell.obstacles import obstacle_intrusions
 from weldplace.jitcache import njit
 from weldplace.objective import between
@@ -480,6 +480,7 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
     sc = np.empty((2, 6, n))
     sq, cq = sc[0], sc[1]
     collision.joint_sincos(buf[ROW_Q : ROW_Q + 6], sq, cq)
+    first_mesh = collision.FIRST_OBSTACLE + inp.boxes.shape[0] + inp.cyls.shape[0]
     for i in range(n):
         if code[i] != OK:
             continue
@@ -488,6 +489,10 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
             frames, inp.caps, Rf, tf, half, centre, inp.has_box, inp.boxes, inp.cyls, spheres,
             inp.margin, br,
         )  # fmt: skip
+        if inp.meshes.shape[0] > 0:  # mesh obstacles (cell.meshgrid)
+            c, what = capsules_clearance(
+                frames, inp.caps, Rf, tf, inp.meshes, inp.mesh_values, c, what, first_mesh
+            )
         if c < inp.margin:
             _mark(code, joint, amount, i, COLLISION, what, c)
             excess[i] += inp.margin - c

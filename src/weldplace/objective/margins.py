@@ -16,6 +16,8 @@ import math
 import numpy as np
 
 from weldplace.cell.keepout import box_axis_distance, box_corners
+from weldplace.cell.meshes import MeshObstacle, grid_pad
+from weldplace.cell.meshgrid import capsule_clearance
 from weldplace.cell.obstacles import Box, obstacle_names
 from weldplace.cell.placement import placement_pose
 from weldplace.objective import collision_reference as cref
@@ -50,7 +52,7 @@ def capsule_clearances(problem, P: np.ndarray, q: np.ndarray) -> dict[str, tuple
     """Per target (``"fixture"``, ``"floor"``, each obstacle by name) the smallest clearance
     [m] of the arm and tool capsules over the joint angles ``q (n, 6)`` and the point
     (0-based) where it is; exact (`collision_reference`, each target's search cut off at the
-    best found so far)."""
+    best found so far), meshes within their grid's bound (`cell.meshgrid`)."""
     Tw = placement_pose(np.asarray(P, dtype=float))
     cell, fixture = problem.cell, problem.seam.fixture
     names = obstacle_names(cell.obstacles)
@@ -64,6 +66,8 @@ def capsule_clearances(problem, P: np.ndarray, q: np.ndarray) -> dict[str, tuple
     poses = [
         np.linalg.inv(cref.obstacle_pose(o)) if isinstance(o, Box) else None for o in cell.obstacles
     ]
+    pad = grid_pad(problem.kernel_input.caps, cell.collision_margin)
+    grids = {o.name: o.grid(pad) for o in cell.obstacles if isinstance(o, MeshObstacle)}
     for i in range(len(q)):
         for _, a, b, r in cref.capsule_ends(problem.robot, q[i]):
             c = min(a[2], b[2]) - r
@@ -78,7 +82,11 @@ def capsule_clearances(problem, P: np.ndarray, q: np.ndarray) -> dict[str, tuple
                     best["fixture"] = (d - r, i)
             for o, name, inv in zip(cell.obstacles, names, poses, strict=True):
                 cut = best[name][0] + r
-                if inv is not None:
+                if isinstance(o, MeshObstacle):  # its kernel grid, within its bound
+                    T = np.linalg.inv(o.pose if o.frame == "base" else Tw @ o.pose)
+                    la, lb = T[:3, :3] @ a + T[:3, 3], T[:3, :3] @ b + T[:3, 3]
+                    d = r + capsule_clearance(grids[name], la, lb, r, best[name][0])
+                elif inv is not None:
                     la, lb = inv[:3, :3] @ a + inv[:3, 3], inv[:3, :3] @ b + inv[:3, 3]
                     h = 0.5 * np.array(o.size)
                     d = cref.segment_min(

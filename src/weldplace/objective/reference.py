@@ -245,10 +245,14 @@ def cell_violation_reference(problem: Problem, P: np.ndarray) -> float:
 def _obstacle_depths(obstacles, corners, world, pts) -> list[float]:
     """Intrusion [m] of the placed fixture (``corners`` local, ``world`` placed; None if no
     box) and seam points ``pts`` into each obstacle."""
+    from weldplace.cell.meshes import MeshObstacle
     from weldplace.cell.obstacles import Box
 
     out = []
     for o in obstacles:
+        if isinstance(o, MeshObstacle):
+            out.append(_mesh_depth(o, corners, world, pts))
+            continue
         if isinstance(o, Box):
             T = cref.obstacle_pose(o)
             h = 0.5 * np.array(o.size)
@@ -266,6 +270,41 @@ def _obstacle_depths(obstacles, corners, world, pts) -> list[float]:
                 depth = max(depth, o.radius - _slab_distance(corners, world - shift, o.height))
         out.append(depth)
     return out
+
+
+def _mesh_depth(o, corners, world, pts) -> float:
+    """Intrusion [m] of the placed fixture and the seam points into a base-frame mesh, as
+    `cell.meshgrid.mesh_intrusion` defines it, by trimesh's exact distance: the deepest seam
+    point, mesh vertex inside the box and point of the box's edges (every 2 mm) inside the
+    mesh; 0 for a workpiece mesh."""
+    import trimesh
+
+    if o.frame != "base":
+        return 0.0
+    mesh = o.mesh().copy()
+    mesh.apply_transform(o.pose)
+    probe = [pts]
+    depth = 0.0
+    if world is not None:
+        lo, hi = corners.min(axis=0), corners.max(axis=0)
+        R, t = _box_frame(corners, world)
+        local = (np.asarray(mesh.vertices) - t) @ R
+        depth = max([0.0, *(-cref.box_signed_distance(local, lo, hi))])
+        for a, b in itertools.combinations(range(8), 2):
+            if np.count_nonzero(corners[a] != corners[b]) == 1:  # an edge of the box
+                k = max(2, math.ceil(np.linalg.norm(world[b] - world[a]) / 0.002) + 1)
+                s = np.linspace(0.0, 1.0, k)[:, None]
+                probe.append(world[a] + s * (world[b] - world[a]))
+    inside = trimesh.proximity.signed_distance(mesh, np.concatenate(probe))  # + inside
+    return max(depth, float(inside.max(initial=0.0)))
+
+
+def _box_frame(corners, world):
+    """``(R, t)`` with ``world = corners @ R.T + t`` (a rigid map of the box's corners)."""
+    c0, w0 = corners.mean(axis=0), world.mean(axis=0)
+    U, _, Vt = np.linalg.svd((world - w0).T @ (corners - c0))
+    R = U @ Vt
+    return R, w0 - R @ c0
 
 
 def _slab_distance(corners, world, H) -> float:

@@ -8,6 +8,7 @@ import numpy as np
 
 from weldplace.cell.collision import TARGET_STRIDE, frame_name, target_name
 from weldplace.cell.obstacles import obstacle_names
+from weldplace.cell.placement import placement_pose
 from weldplace.objective.codes import Failure
 from weldplace.objective.problem import Evaluation, Problem
 from weldplace.robot.controller import controller_angles, convention
@@ -160,6 +161,7 @@ def _collision_item(problem: Problem, what: int, clearance: float) -> dict:
 def _cell_depth(problem: Problem, pts: np.ndarray) -> np.ndarray:
     """How deep each point ``(n, 3)`` [m] is below the floor plus inside the keep-out and
     the obstacles [m]."""
+    from weldplace.cell.meshes import MeshObstacle
     from weldplace.cell.obstacles import Box
 
     c = problem.cell
@@ -167,7 +169,14 @@ def _cell_depth(problem: Problem, pts: np.ndarray) -> np.ndarray:
     inside = (pts[:, 2] >= 0.0) & (pts[:, 2] <= c.keepout_height)
     cyl = np.where(inside, np.maximum(0.0, c.keepout_radius - np.hypot(pts[:, 0], pts[:, 1])), 0.0)
     for o in c.obstacles:
-        if isinstance(o, Box):
+        if isinstance(o, MeshObstacle):  # in a base-frame mesh (trimesh's exact distance)
+            if o.frame == "base":
+                import trimesh
+
+                mesh = o.mesh().copy()
+                mesh.apply_transform(o.pose)
+                cyl += np.maximum(0.0, trimesh.proximity.signed_distance(mesh, pts))
+        elif isinstance(o, Box):
             y = math.radians(o.yaw)
             d = pts - np.array(o.centre)
             c, sn = math.cos(y), math.sin(y)
@@ -249,14 +258,24 @@ def placed_geometry(problem: Problem, P: np.ndarray) -> dict:
     return out
 
 
-def obstacle_shapes(problem: Problem) -> list:
+def obstacle_shapes(problem: Problem, P=None) -> list:
     """What `plots.placement.cell_figure` draws of each obstacle: ``("box", name, corners
-    (8, 3))`` or ``("cylinder", name, (x, y, base_z, radius, height))`` [m]."""
+    (8, 3))``, ``("cylinder", name, (x, y, base_z, radius, height))`` or ``("mesh", name,
+    (vertices (V, 3), faces (F, 3)))`` [m], base frame; a mesh in the workpiece frame only
+    with the placement ``P (6,)`` [m, °] that places it."""
+    from weldplace.cell.meshes import MeshObstacle
     from weldplace.cell.obstacles import Box
 
     out = []
     for o in problem.cell.obstacles:
-        if isinstance(o, Box):
+        if isinstance(o, MeshObstacle):
+            if o.frame == "workpiece" and P is None:
+                continue
+            mesh = o.mesh()
+            T = o.pose if o.frame == "base" else placement_pose(np.asarray(P, float)) @ o.pose
+            v = np.asarray(mesh.vertices) @ T[:3, :3].T + T[:3, 3]
+            out.append(("mesh", o.name, (v, np.asarray(mesh.faces))))
+        elif isinstance(o, Box):
             c, s = math.cos(math.radians(o.yaw)), math.sin(math.radians(o.yaw))
             h = 0.5 * np.array(o.size)
             local = np.array([[(-h[a], h[a])[(k >> a) & 1] for a in range(3)] for k in range(8)])

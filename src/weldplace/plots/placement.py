@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 from matplotlib.figure import Figure
+from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
 BOX_EDGES = [(c, c | b) for b in (1, 2, 4) for c in range(8) if not c & b]
 
@@ -65,8 +66,8 @@ def cell_figure(
 ):
     """3D view [m]: the arm at several seam points, the placed fixture and seam, the floor,
     the robot base keep-out cylinder (the paper's Figure 14a) and the obstacles:
-    ``("box", name, corners (8, 3))`` or ``("cylinder", name, (x, y, base_z, radius,
-    height))`` (`objective.report.obstacle_shapes`)."""
+    ``("box", name, corners (8, 3))``, ``("cylinder", name, (x, y, base_z, radius,
+    height))`` or ``("mesh", name, (vertices, faces))`` (`objective.report.obstacle_shapes`)."""
     fig = Figure(figsize=(8, 7), layout="constrained")
     ax = fig.add_subplot(projection="3d")
     for k, c in enumerate(chains):
@@ -110,7 +111,11 @@ def cell_figure(
     th = np.linspace(0, 2 * np.pi, 60)
     for k, (kind, name, shape) in enumerate(obstacles or []):
         color = f"C{(k + 3) % 10}"
-        if kind == "box":
+        if kind == "mesh":
+            v, f = shape
+            ax.add_collection3d(Poly3DCollection(v[f], facecolor=color, edgecolor="none",
+                                                 alpha=0.35, label=f"obstacle {name}"))  # fmt: skip
+        elif kind == "box":
             for e, (a, b) in enumerate(BOX_EDGES):
                 ax.plot(*np.stack([shape[a], shape[b]]).T, color=color, lw=1.2,
                         label=f"obstacle {name}" if e == 0 else None)  # fmt: skip

@@ -6,6 +6,7 @@ import numpy as np
 from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Patch, Polygon, Rectangle
+from scipy.spatial import ConvexHull
 
 from weldplace.objective.workspace import OK_CODE, REASON_TEXT
 from weldplace.stability.directions import FEEDS
@@ -83,7 +84,10 @@ def _cell(ax, m, cell: dict, obstacles, handles) -> None:
             handles.append(patch)
     first = True
     for kind, _name, geo in obstacles:
-        if kind == "box":
+        if kind == "mesh":  # the outline of its vertices seen in the plane
+            v = np.asarray(geo[0])[:, [0, 1] if m.plane == "xy" else [0, 2]]
+            patch = Polygon(v[ConvexHull(v).vertices], fill=False, ec="tab:red", hatch="//")
+        elif kind == "box":
             pts = np.asarray(geo)
             poly = pts[[0, 1, 3, 2], :2] if m.plane == "xy" else pts[[0, 1, 5, 4]][:, [0, 2]]
             patch = Polygon(poly, fill=False, ec="tab:red", hatch="//")

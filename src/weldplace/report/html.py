@@ -175,7 +175,7 @@ def _placement_section(problem, record: dict, heading: str, img) -> str:
                 geo["box"],
                 problem.cell.keepout_radius,
                 problem.cell.keepout_height,
-                obstacles=obstacle_shapes(problem),
+                obstacles=obstacle_shapes(problem, P),
             ),
             "cell view",
             "cell",

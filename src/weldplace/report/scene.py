@@ -14,10 +14,11 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from weldplace.cell.meshes import MeshObstacle
 from weldplace.cell.obstacles import Box
 from weldplace.cell.placement import placement_pose
 from weldplace.objective.report import point_rows
-from weldplace.plots.view3d import WORKPIECE, box_mesh, lathe_mesh, segment_mesh
+from weldplace.plots.view3d import WORKPIECE, box_mesh, lathe_mesh, segment_mesh, transform
 from weldplace.robot.capsules import TOOL_FRAME
 from weldplace.robot.controller import controller_angles
 from weldplace.stability.deflection import pose_deflection
@@ -119,7 +120,8 @@ def robot_bodies(robot) -> list[Body]:
 
 
 def cell_bodies(cell, extent: np.ndarray) -> list[Body]:
-    """Floor (a square under ``extent (2, 2)`` x/y [m]), keep-out cylinder, obstacles."""
+    """Floor (a square under ``extent (2, 2)`` x/y [m]), keep-out cylinder, obstacles (mesh
+    obstacles as their triangles; those in the workpiece frame move with it)."""
 
     (x0, y0), (x1, y1) = extent
     floor = np.array([[x, y, z] for z in (-0.002, 0.0) for y in (y0, y1) for x in (x0, x1)])
@@ -138,6 +140,13 @@ def cell_bodies(cell, extent: np.ndarray) -> list[Body]:
             local = np.array([[(-h[a], h[a])[(k >> a) & 1] for a in range(3)] for k in range(8)])
             R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
             v, f = box_mesh(local @ R.T + np.array(o.centre))
+        elif isinstance(o, MeshObstacle):  # in its frame: a workpiece mesh moves with it
+            mesh = o.mesh()
+            v = transform(o.pose, np.asarray(mesh.vertices))
+            frame, group = (-1, "cell") if o.frame == "base" else (WORKPIECE, "workpiece")
+            f = np.asarray(mesh.faces)
+            out.append(Body(f"obstacle {o.name}", frame, v, f, "#7b4fa0", 0.45, group))
+            continue
         else:
             a = np.array([*o.centre, o.base_z])
             profile = [(0.0, 0.0), (0.0, o.radius), (o.height, o.radius), (o.height, 0.0)]

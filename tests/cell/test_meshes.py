@@ -1,0 +1,130 @@
+"""Mesh obstacles (cell/meshes.py): the case file's [[cell.mesh]], and an STL box in the
+kernel against the same [[cell.box]]."""
+
+import math
+import re
+
+import numpy as np
+import pytest
+import trimesh
+
+from weldplace.case.file import Case, case_text, read_case
+from weldplace.cell.cell import Cell
+from weldplace.cell.meshes import MeshObstacle
+from weldplace.cell.obstacles import Box, obstacle_from_dict, obstacle_to_dict
+from weldplace.errors import WeldplaceError
+from weldplace.objective.problem import Problem
+from weldplace.objective.report import point_failures
+from weldplace.robot.model import load_robot
+from weldplace.seams.builtin import curved_panel
+
+CASE = """
+[cell]
+[[cell.mesh]]
+name = "clamp-2"
+file = "clamp.stl"
+frame = "workpiece"
+xyz_mm = [100.0, -50.0, 250.0]
+rpy_deg = [0.0, 0.0, 30.0]
+unit = "m"
+grid_mm = 8.0
+"""
+
+
+@pytest.fixture
+def stl(tmp_path):
+    trimesh.creation.box((0.1, 0.2, 0.05)).export(tmp_path / "clamp.stl")
+    return tmp_path / "clamp.stl"
+
+
+def test_case_file_mesh_round_trip(tmp_path, stl):
+    (tmp_path / "case.toml").write_text(CASE)
+    spec = read_case(tmp_path / "case.toml").problem
+    (o,) = spec.obstacles
+    assert isinstance(o, MeshObstacle)
+    assert o.file == str(stl.resolve())  # relative to the case file
+    assert (o.frame, o.unit, o.grid_mm) == ("workpiece", "m", 8.0)
+    assert o.pose[:3, 3] == pytest.approx([0.1, -0.05, 0.25])
+    assert o.pose[:2, 0] == pytest.approx([math.cos(math.pi / 6), math.sin(math.pi / 6)])
+    assert obstacle_from_dict(obstacle_to_dict(o)) == o
+    text = case_text(Case(spec))
+    assert "[[cell.mesh]]" in text
+    (tmp_path / "again.toml").write_text(text)
+    assert read_case(tmp_path / "again.toml").problem.obstacles == (o,)
+    assert o.mesh().extents == pytest.approx([0.1, 0.2, 0.05])
+
+
+@pytest.mark.parametrize(
+    "change, match",
+    [
+        (('file = "clamp.stl"', 'file = "none.stl"'), r"\[cell\.mesh 1\] file: no such mesh file"),
+        (('unit = "m"', 'unit = "ft"'), r"\[cell\.mesh 1\].*unit must be one of mm, m, inch"),
+        (('frame = "workpiece"', 'frame = "tool"'), r"\[cell\.mesh 1\].*frame must be one of"),
+        (('grid_mm = 8.0', "grid_mm = 0.0"), r"\[cell\.mesh 1\].*grid_mm must be in"),
+        (("xyz_mm = [100.0, -50.0, 250.0]", "xyz_mm = [1.0, 2.0]"), r"\[cell\.mesh 1\] xyz_mm"),
+        (('name = "clamp-2"', 'nam = "clamp-2"'), r"\[cell\.mesh 1\] nam: unknown key"),
+        (('file = "clamp.stl"', 'file = "open.stl"'),
+         r"\[cell\.mesh 1\].*open\.stl: the mesh is not closed"),
+        (('file = "clamp.stl"', 'file = "junk.stl"'),
+         r"\[cell\.mesh 1\].*junk\.stl: (not a readable|the mesh holds no)"),
+    ],
+)  # fmt: skip
+def test_bad_mesh_entries_get_one_line_naming_file_and_key(tmp_path, stl, change, match):
+    open_mesh = trimesh.creation.box((1, 1, 1))
+    open_mesh.update_faces(np.arange(len(open_mesh.faces)) > 0)
+    open_mesh.export(tmp_path / "open.stl")
+    (tmp_path / "junk.stl").write_bytes(b"solid x\nfacet nonsense\n")
+    (tmp_path / "case.toml").write_text(CASE.replace(*change))
+    with pytest.raises(WeldplaceError) as err:
+        read_case(tmp_path / "case.toml")
+    msg = str(err.value)
+    assert re.search(match, msg) and "\n" not in msg, msg
+    assert msg.startswith(str(tmp_path / "case.toml")), msg
+
+
+def test_stl_box_is_the_box_obstacle(tmp_path):
+    """A column as an STL box and as the same [[cell.box]] give the same feasibility, cell
+    verdict and per-point reasons (code, link and target) on 200 random placements, at
+    every placement where the box grown and shrunk by the mesh's error bound agree (where
+    the truth lies within the bound of a decision, the mesh may decide either way); the
+    collision reasons name the mesh, with clearances within the bound of the box's."""
+    robot, seam = load_robot("fsw-heavy"), curved_panel()
+    size, centre, h = np.array([0.3, 0.3, 1.2]), (1.6, 0.8, 0.6), 0.01
+    trimesh.creation.box(size).export(tmp_path / "column.stl")
+    mesh = MeshObstacle(
+        "column", str(tmp_path / "column.stl"), xyz_mm=tuple(1e3 * np.array(centre)), unit="m",
+        grid_mm=1e3 * h,
+    )  # fmt: skip
+    d = 1.5 * math.sqrt(3) * h  # the grid's error, either way (cell/meshgrid.py)
+
+    def problem(o):
+        return Problem(robot, seam, cell=Cell(obstacles=(o,)))
+
+    rng = np.random.default_rng(0)
+    m = 200
+    P = np.column_stack(
+        [rng.uniform(1.0, 2.4, m), rng.uniform(-0.3, 1.0, m), rng.uniform(0.0, 1.0, m),
+         rng.uniform(-180, 180, m), rng.uniform(-30, 30, m), rng.uniform(-30, 30, m)]
+    )  # fmt: skip
+    ev = {
+        "box": problem(Box("column", tuple(size), centre)).evaluate(P),
+        "grown": problem(Box("column", tuple(size + 2 * d), centre)).evaluate(P),
+        "shrunk": problem(Box("column", tuple(size - 2 * d), centre)).evaluate(P),
+        "mesh": problem(mesh).evaluate(P),
+    }
+
+    def verdict(e):
+        return np.column_stack([e.feasible, e.cell_violation > 1e-9, e.reason, e.reason_joint])
+
+    v = {k: verdict(e) for k, e in ev.items()}
+    clear = (v["grown"] == v["shrunk"]).all(axis=1)
+    assert clear.sum() >= 150
+    np.testing.assert_array_equal(v["mesh"][clear], v["box"][clear])
+    b, e = ev["box"], ev["mesh"]
+    hits = (b.reason == 4) & (b.reason_joint // 8 == 2) & clear[:, None]
+    assert hits.any(axis=1).sum() >= 10  # collisions with the column are tested
+    assert 0 < b.feasible[clear].sum() < clear.sum()
+    assert np.abs(e.reason_amount[hits] - b.reason_amount[hits]).max() <= d + 1e-9
+    k = int(np.flatnonzero(hits.any(axis=1))[0])
+    texts = [f["text"] for f in point_failures(problem(mesh), P[k], e, k) if f]
+    assert any("with obstacle 'column'" in t for t in texts)
