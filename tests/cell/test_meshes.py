@@ -9,6 +9,7 @@ import pytest
 import trimesh
 
 from weldplace.case.file import Case, case_text, read_case
+from weldplace.cell import meshes
 from weldplace.cell.cell import Cell
 from weldplace.cell.meshes import MeshObstacle
 from weldplace.cell.obstacles import Box, obstacle_from_dict, obstacle_to_dict
@@ -29,6 +30,13 @@ rpy_deg = [0.0, 0.0, 30.0]
 unit = "m"
 grid_mm = 8.0
 """
+
+
+@pytest.fixture(autouse=True)
+def grid_cache(tmp_path, monkeypatch):
+    """Grids kept on disk in the test's folder, not the user's cache."""
+    monkeypatch.setenv("WELDPLACE_CACHE_DIR", str(tmp_path / "cache"))
+    return tmp_path / "cache" / "meshgrids"
 
 
 @pytest.fixture
@@ -52,6 +60,20 @@ def test_case_file_mesh_round_trip(tmp_path, stl):
     (tmp_path / "again.toml").write_text(text)
     assert read_case(tmp_path / "again.toml").problem.obstacles == (o,)
     assert o.mesh().extents == pytest.approx([0.1, 0.2, 0.05])
+
+
+def test_grids_are_kept_on_disk(stl, grid_cache):
+    o = MeshObstacle("clamp", str(stl), unit="m", grid_mm=10.0)
+    g = o.grid(0.05)
+    (cached,) = grid_cache.glob("*.npz")
+    meshes._grid.cache_clear()  # a new process: from the file
+    again = o.grid(0.05)
+    assert again is not g
+    np.testing.assert_array_equal(again.values, g.values)
+    assert (again.h, again.pad) == (g.h, g.pad)
+    cached.write_bytes(b"broken")  # an unreadable file: built again
+    meshes._grid.cache_clear()
+    np.testing.assert_array_equal(o.grid(0.05).values, g.values)
 
 
 @pytest.mark.parametrize(

@@ -3,14 +3,15 @@ STEP/IGES bodies), in the robot base frame or the workpiece frame (then they mov
 placement), checked in the kernel through their signed-distance grids (`cell.meshgrid`).
 
 A `MeshObstacle` is small and picklable (file, frame, pose, unit, grid spacing): the grid is
-built when a problem is packed (`grid`) and kept per process, keyed by the file's content
-and the grid's settings.
+built when a problem is packed (`grid`) and kept per process and on disk (`cache_folder`),
+keyed by the file's content and the grid's settings.
 """
 
 from __future__ import annotations
 
 import functools
 import math
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -112,7 +113,38 @@ def _mesh(path: str, sha: str, unit: str):
 
 @functools.lru_cache(maxsize=16)
 def _grid(path: str, sha: str, unit: str, h: float, pad: float) -> meshgrid.MeshGrid:
-    return meshgrid.mesh_grid(_mesh(path, sha, unit), h, pad)
+    """The grid, from the disk cache where it holds this one (`cache_folder`), else built
+    and stored there."""
+    folder = cache_folder()
+    name = f"{sha[:32]}-{unit}-{h * 1e3:g}mm-pad{pad * 1e3:g}mm-v{meshgrid.GRID_VERSION}.npz"
+    if folder is not None and (folder / name).is_file():
+        try:
+            with np.load(folder / name) as z:
+                return meshgrid.MeshGrid(z["origin"], float(z["h"]), z["values"],
+                                         float(z["pad"]), z["sphere"])  # fmt: skip
+        except (OSError, KeyError, ValueError):
+            pass  # unreadable: built again
+    grid = meshgrid.mesh_grid(_mesh(path, sha, unit), h, pad)
+    if folder is not None:
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            tmp = folder / f".{name}.{os.getpid()}.tmp.npz"
+            np.savez(tmp, origin=grid.origin, h=grid.h, values=grid.values, pad=grid.pad,
+                     sphere=grid.sphere)  # fmt: skip
+            os.replace(tmp, folder / name)
+        except OSError:
+            pass  # no cache: the next run builds it again
+    return grid
+
+
+def cache_folder() -> Path | None:
+    """Where built grids are kept, keyed by the mesh file's SHA-256 and the grid's settings:
+    ``$WELDPLACE_CACHE_DIR/meshgrids``, else ``~/.cache/weldplace/meshgrids``; None where
+    ``WELDPLACE_CACHE_DIR`` is empty (no disk cache)."""
+    root = os.environ.get("WELDPLACE_CACHE_DIR")
+    if root == "":
+        return None
+    return (Path(root) if root else Path.home() / ".cache" / "weldplace") / "meshgrids"
 
 
 def grid_pad(caps, margin: float) -> float:

@@ -1,28 +1,34 @@
 """Meshes as obstacles, the library side: a signed-distance grid per mesh and its compiled
 trilinear lookup, with a stated error bound.
 
-`mesh_grid` samples the exact signed distance of a closed triangle mesh (negative inside) on
-a regular grid of spacing ``h`` that reaches ``pad`` beyond the mesh's bounding box: the
-unsigned distance from a compiled bounding-volume hierarchy (`_bvh_build`, `_bvh_distance`,
-exact point–triangle distances), the sign from trimesh's ray test (`Trimesh.contains`, as
-`trimesh.proximity.signed_distance` takes it) at the grid points within ``h`` of the surface
-and once per connected region of the others (two neighbouring points farther than ``h``
-from the surface lie on the same side). `grid_distance` (compiled) interpolates it
-trilinearly from the flat layout the kernel reads (`pack_grids`).
+`mesh_grid` samples the signed distance ``f`` of a closed triangle mesh (negative inside) on
+a regular grid of spacing ``h`` that reaches ``pad`` beyond the mesh's bounding box: exact
+within `BAND` · h of the surface (`_band`: each triangle's box widened by that is scanned
+with an exact point–triangle distance), the sign from trimesh's ray test
+(`Trimesh.contains`, as `trimesh.proximity.signed_distance` takes it) at the grid points
+within ``h`` of the surface and once per connected region of the others (two neighbouring
+points farther than ``h`` from the surface lie on the same side). Beyond the band, lower
+bounds: with ``D`` the grid distance to the band and ``B`` its width, ``f ≥ D + B − √3 h``
+outside and ``−f ≤ D + B`` inside (the nearest surface point is reached through the level
+set ``|f| = B − (√3/2) h``, which the band's grid points cover to ``(√3/2) h``), each within
+``√3 h`` of the truth. `grid_distance` (compiled) interpolates trilinearly from the flat
+layout the kernel reads (`pack_grids`).
 
 **Error bound.** The signed distance ``f`` is 1-Lipschitz, and trilinear interpolation at a
 point ``x`` of a cell is a convex combination of the corner values, ``Σ w_j f(c_j)`` with
-``Σ w_j = 1``; so ``|f(x) − Σ w_j f(c_j)| ≤ Σ w_j |x − c_j| ≤ (√3 / 2) h`` (`MeshGrid.bound`).
-Outside the grid the lookup returns the distance to the grid's box plus ``pad``, a lower
-bound of the true distance (the mesh lies ``pad`` inside the box).
+``Σ w_j = 1``; so ``|f(x) − Σ w_j f(c_j)| ≤ Σ w_j |x − c_j| ≤ (√3 / 2) h`` (`MeshGrid.bound`)
+where the corners are exact (``|f(x)| ≤ (BAND − √3) h``), and the lookup lies in
+``[f − (3√3/2) h, f + (√3/2) h]`` beyond (the corner values are lower bounds within
+``√3 h``). Outside the grid the lookup returns the distance to the grid's box plus ``pad``,
+a lower bound of the true distance (the mesh lies ``pad`` inside the box).
 
 `segment_clearance` takes the least lookup over points along a capsule's segment, minus its
 radius, stepping ``s = h / 2`` where the lookup is near the least value so far and farther
 where it cannot be (``f(y) ≥ f(p) − |y − p|``: a step of ``lookup(p) − least`` skips no point
 whose true distance is below ``least − bound``). The clearance it reports is never more than
 ``bound + s / 2 = (√3/2 + 1/4) h`` (`MeshGrid.capsule_bound`) above the true clearance (the
-safe side for a collision check), and, where the segment lies in the grid, never more than
-``bound`` below it.
+unsafe side of a collision check), and, where the segment lies in the grid, never more than
+``bound`` (axis within the band) or ``(3√3/2) h`` (beyond) below it.
 """
 
 from __future__ import annotations
@@ -157,7 +163,7 @@ def _cad_mesh(path: Path):
     verts, faces = [], []
     exp = TopExp_Explorer(shape, TopAbs_FACE)
     while exp.More():
-        face = TopoDS.Face_s(exp.Current())
+        face = (getattr(TopoDS, "Face_s", None) or TopoDS.Face)(exp.Current())
         loc = TopLoc_Location()
         tri = BRep_Tool.Triangulation_s(face, loc)
         if tri is not None:
