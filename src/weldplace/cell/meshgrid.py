@@ -443,28 +443,6 @@ def mesh_clearance(rows, values, Rf, tf, a, b, r, best, code, f, first):
     return best, code
 
 
-@njit(cache=True, inline="always")
-def capsules_clearance(frames, caps, Rf, tf, rows, values, best, code, first):
-    """`mesh_clearance` of every capsule ``caps (k, 8)`` placed by ``frames`` (as in
-    `collision.point_clearance`), from ``(best, code)`` on."""
-    for k in range(caps.shape[0]):
-        f = int(caps[k, 0])
-        a0, a1, a2 = caps[k, 1], caps[k, 2], caps[k, 3]
-        b0, b1, b2 = caps[k, 4], caps[k, 5], caps[k, 6]
-        a = (
-            frames[f, 0, 0] * a0 + frames[f, 0, 1] * a1 + frames[f, 0, 2] * a2 + frames[f, 0, 3],
-            frames[f, 1, 0] * a0 + frames[f, 1, 1] * a1 + frames[f, 1, 2] * a2 + frames[f, 1, 3],
-            frames[f, 2, 0] * a0 + frames[f, 2, 1] * a1 + frames[f, 2, 2] * a2 + frames[f, 2, 3],
-        )
-        b = (
-            frames[f, 0, 0] * b0 + frames[f, 0, 1] * b1 + frames[f, 0, 2] * b2 + frames[f, 0, 3],
-            frames[f, 1, 0] * b0 + frames[f, 1, 1] * b1 + frames[f, 1, 2] * b2 + frames[f, 1, 3],
-            frames[f, 2, 0] * b0 + frames[f, 2, 1] * b1 + frames[f, 2, 2] * b2 + frames[f, 2, 3],
-        )
-        best, code = mesh_clearance(rows, values, Rf, tf, a, b, caps[k, 7], best, code, f, first)
-    return best, code
-
-
 @njit(cache=True)
 def mesh_intrusion(rows, values, vertices, Rf, tf, box, has_box, pts):
     """How deep [m] the placed fixture box (``box (2, 3)`` lo, hi in the workpiece frame,

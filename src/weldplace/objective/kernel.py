@@ -25,7 +25,7 @@ from numba import literally, prange
 
 from weldplace.cell import collision
 from weldplace.cell.keepout import cell_violation
-from weldplace.cell.meshgrid import capsules_clearance, mesh_intrusion
+from weldplace.cell.meshgrid import mesh_clearance, mesh_intrusion
 from weldplace.cell.obstacles import obstacle_intrusions
 from weldplace.jitcache import njit
 from weldplace.objective import between
@@ -489,10 +489,12 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
             frames, inp.caps, Rf, tf, half, centre, inp.has_box, inp.boxes, inp.cyls, spheres,
             inp.margin, br,
         )  # fmt: skip
-        if inp.meshes.shape[0] > 0:  # mesh obstacles (cell.meshgrid)
-            c, what = capsules_clearance(
-                frames, inp.caps, Rf, tf, inp.meshes, inp.mesh_values, c, what, first_mesh
-            )
+        for m in range(inp.caps.shape[0] if inp.meshes.shape[0] > 0 else 0):  # meshes
+            pa, pb = collision.capsule_ends(frames, inp.caps, m)
+            c, what = mesh_clearance(
+                inp.meshes, inp.mesh_values, Rf, tf, pa, pb, inp.caps[m, 7], c, what,
+                int(inp.caps[m, 0]), first_mesh,
+            )  # fmt: skip
         if c < inp.margin:
             _mark(code, joint, amount, i, COLLISION, what, c)
             excess[i] += inp.margin - c
