@@ -72,8 +72,8 @@ def test_grids_are_kept_on_disk(stl, grid_cache):
     np.testing.assert_array_equal(again.values, g.values)
     assert (again.h, again.pad) == (g.h, g.pad)
     cached.write_bytes(b"broken")  # an unreadable file: built again
-    meshes._grid.cache_clear()
-    np.testing.assert_array_equal(o.grid(0.05).values, g.values)
+    meshes._grid.cache_clear()  # (the ray test's sign of points on the surface may differ)
+    np.testing.assert_allclose(o.grid(0.05).values, g.values, rtol=0, atol=1e-8)
 
 
 @pytest.mark.parametrize(
@@ -105,11 +105,11 @@ def test_bad_mesh_entries_get_one_line_naming_file_and_key(tmp_path, stl, change
 
 
 def test_stl_box_is_the_box_obstacle(tmp_path):
-    """A column as an STL box and as the same [[cell.box]] give the same feasibility, cell
-    verdict and per-point reasons (code, link and target) on 200 random placements, at
-    every placement where the box grown and shrunk by the mesh's error bound agree (where
-    the truth lies within the bound of a decision, the mesh may decide either way); the
-    collision reasons name the mesh, with clearances within the bound of the box's."""
+    """A column as an STL box and as the same [[cell.box]] give the same feasibility and
+    cell verdict on 200 random placements, and the same reason (code, link, target) at
+    their seam points, wherever the box grown and shrunk by the mesh's error bound agree
+    (where the truth lies within the bound of a decision, the mesh may decide either way);
+    the collision reasons name the mesh, with clearances within the bound of the box's."""
     robot, seam = load_robot("fsw-heavy"), curved_panel()
     size, centre, h = np.array([0.3, 0.3, 1.2]), (1.6, 0.8, 0.6), 0.01
     trimesh.creation.box(size).export(tmp_path / "column.stl")
@@ -135,17 +135,19 @@ def test_stl_box_is_the_box_obstacle(tmp_path):
         "mesh": problem(mesh).evaluate(P),
     }
 
-    def verdict(e):
-        return np.column_stack([e.feasible, e.cell_violation > 1e-9, e.reason, e.reason_joint])
-
-    v = {k: verdict(e) for k, e in ev.items()}
-    clear = (v["grown"] == v["shrunk"]).all(axis=1)
-    assert clear.sum() >= 150
-    np.testing.assert_array_equal(v["mesh"][clear], v["box"][clear])
-    b, e = ev["box"], ev["mesh"]
-    hits = (b.reason == 4) & (b.reason_joint // 8 == 2) & clear[:, None]
+    b, e, g, s = ev["box"], ev["mesh"], ev["grown"], ev["shrunk"]
+    # placements: feasibility and the cell verdict where grown and shrunk agree
+    bad = {k: x.cell_violation > 1e-9 for k, x in ev.items()}
+    clear = (g.feasible == s.feasible) & (bad["grown"] == bad["shrunk"])
+    assert clear.sum() >= 150 and 0 < b.feasible[clear].sum() < clear.sum()
+    np.testing.assert_array_equal(e.feasible[clear], b.feasible[clear])
+    np.testing.assert_array_equal(bad["mesh"][clear], bad["box"][clear])
+    # points: the reason (code, link, target) where grown and shrunk give the same
+    same = (g.reason == s.reason) & (g.reason_joint == s.reason_joint)
+    np.testing.assert_array_equal(e.reason[same], b.reason[same])
+    np.testing.assert_array_equal(e.reason_joint[same], b.reason_joint[same])
+    hits = (b.reason == 4) & (b.reason_joint // 8 == 2) & same
     assert hits.any(axis=1).sum() >= 10  # collisions with the column are tested
-    assert 0 < b.feasible[clear].sum() < clear.sum()
     assert np.abs(e.reason_amount[hits] - b.reason_amount[hits]).max() <= d + 1e-9
     k = int(np.flatnonzero(hits.any(axis=1))[0])
     texts = [f["text"] for f in point_failures(problem(mesh), P[k], e, k) if f]

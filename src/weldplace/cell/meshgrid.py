@@ -44,6 +44,8 @@ from weldplace.jitcache import njit
 
 #: the most grid points one mesh may take (memory: 8 bytes each)
 MAX_GRID_POINTS = 20_000_000
+#: the version of `mesh_grid`'s output: grids cached on disk by another are built again
+GRID_VERSION = 1
 #: the step along a capsule's axis, in grid spacings (`segment_clearance`)
 AXIS_STEP = 0.5
 #: columns of a mesh's row in `pack_grids`: frame (0 base, 1 workpiece), the rotation (row-major)
