@@ -152,3 +152,28 @@ def test_stl_box_is_the_box_obstacle(tmp_path):
     k = int(np.flatnonzero(hits.any(axis=1))[0])
     texts = [f["text"] for f in point_failures(problem(mesh), P[k], e, k) if f]
     assert any("with obstacle 'column'" in t for t in texts)
+
+
+def test_meshes_are_drawn(tmp_path, stl):
+    """The 3D view's bodies and the cell figure hold the meshes: a base mesh placed in the
+    base frame, a workpiece mesh moving with the workpiece (placed by the placement)."""
+    from weldplace.objective.report import obstacle_shapes
+    from weldplace.plots.placement import cell_figure
+    from weldplace.plots.view3d import WORKPIECE
+    from weldplace.report.scene import cell_bodies
+
+    base = MeshObstacle("cabinet", str(stl), unit="m", xyz_mm=(1000.0, 0.0, 500.0))
+    held = MeshObstacle("clamp", str(stl), frame="workpiece", unit="m")
+    bodies = {b.name: b for b in cell_bodies(Cell(obstacles=(base, held)), np.eye(2))}
+    assert bodies["obstacle cabinet"].frame == -1 and bodies["obstacle clamp"].frame == WORKPIECE
+    v = bodies["obstacle cabinet"].verts
+    assert v.mean(axis=0) == pytest.approx([1.0, 0.0, 0.5])
+    assert len(bodies["obstacle clamp"].faces) == 12
+    problem = Problem(load_robot("fsw-heavy"), curved_panel(), cell=Cell(obstacles=(base, held)))
+    P = np.array([1.5, 0.0, 0.2, 90.0, 0.0, 0.0])
+    shapes = {name: geo for kind, name, geo in obstacle_shapes(problem, P) if kind == "mesh"}
+    assert shapes["clamp"][0].mean(axis=0) == pytest.approx([1.5, 0.0, 0.2])
+    assert [n for _, n, _ in obstacle_shapes(problem)] == ["cabinet"]  # no placement given
+    geo = np.zeros((2, 3))
+    fig = cell_figure([geo], geo, None, 1.0, 1.5, obstacles=obstacle_shapes(problem, P))
+    assert any("clamp" in t.get_text() for t in fig.axes[0].get_legend().get_texts())
