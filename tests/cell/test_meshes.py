@@ -177,3 +177,19 @@ def test_meshes_are_drawn(tmp_path, stl):
     geo = np.zeros((2, 3))
     fig = cell_figure([geo], geo, None, 1.0, 1.5, obstacles=obstacle_shapes(problem, P))
     assert any("clamp" in t.get_text() for t in fig.axes[0].get_legend().get_texts())
+
+
+def test_grid_spacing_and_its_refusal(tmp_path):
+    """Without grid_mm a large mesh gets the default spacing made coarser so that its grid
+    stays within the point budget; a grid too fine is refused naming the mesh and file."""
+    trimesh.creation.box((0.6, 0.6, 1.8)).export(tmp_path / "cabinet.stl")
+    big = MeshObstacle("cabinet", str(tmp_path / "cabinet.stl"), unit="m")
+    h = big.spacing(0.46)
+    n = math.prod(math.ceil(s / h) + 1 for s in (1.52, 1.52, 2.72))
+    assert 5e-3 < h and n <= meshes.AUTO_GRID_POINTS
+    assert math.prod(math.ceil(s / (h - 5e-4)) + 1 for s in (1.52, 1.52, 2.72)) > n
+    assert MeshObstacle("c", str(tmp_path / "cabinet.stl"), unit="mm").spacing(0.46) == 5e-3
+    fine = MeshObstacle("cabinet", str(tmp_path / "cabinet.stl"), unit="m", grid_mm=0.5)
+    with pytest.raises(WeldplaceError, match=r"mesh 'cabinet' \(.*cabinet\.stl\): .*exceeds") as e:
+        fine.grid(0.46)
+    assert "grid_mm" in e.value.hint

@@ -331,7 +331,8 @@ def _obstacle_lines(obstacles) -> list[str]:
         )
         out += ["", f"[[cell.{kind}]]"]
         for f in OBSTACLE_FIELDS[kind]:
-            out.append(_line(f.key, getattr(o, f.attr), described(f)))
+            if getattr(o, f.attr) is not None:  # an optional key left out: its default
+                out.append(_line(f.key, getattr(o, f.attr), described(f)))
     if not obstacles:
         out += ["", "# Obstacles, for example:"]
         for kind, example in (

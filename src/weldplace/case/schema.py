@@ -115,7 +115,8 @@ OBSTACLE_FIELDS: dict[str, tuple[Field, ...]] = {
                   "always mm, as OpenCASCADE reads them)", "", True),
         _obstacle("mesh", "grid_mm", "grid_mm", "float",
                   "spacing of its signed-distance grid; the clearance error is at most "
-                  "(√3/2 + 1/4) × it (docs/model.md); default 5", "mm", True),
+                  "(√3/2 + 1/4) × it (docs/model.md); default 5, coarser (by 0.5) where the "
+                  "grid would pass 8 million points", "mm", True),
     ),
 }  # fmt: skip
 #: what the writer puts above each section

@@ -24,8 +24,10 @@ from weldplace.files import sha256_file
 #: length units of a mesh file [m per unit]
 MESH_UNITS = {"mm": 1e-3, "m": 1.0, "inch": 0.0254}
 FRAMES = ("base", "workpiece")
-#: default grid spacing [mm]: the clearance error bound is (√3/2 + 1/4) of it
+#: default grid spacing [mm] (the clearance error bound is (√3/2 + 1/4) of it), made coarser
+#: where a grid would pass `AUTO_GRID_POINTS`
 DEFAULT_GRID_MM = 5.0
+AUTO_GRID_POINTS = 8_000_000
 #: how far [m] the grid reaches beyond the largest capsule radius plus the collision margin
 PAD_SLACK = 0.1
 
@@ -41,7 +43,8 @@ def _vector(values, what: str) -> tuple[float, float, float]:
 class MeshObstacle:
     """A closed triangle mesh ``file`` placed by ``xyz_mm`` [mm] and ``rpy_deg`` [°] (rotations
     about x, y, z, applied as ``Rz · Ry · Rx``) in ``frame`` (``base`` or ``workpiece``);
-    the file's coordinates are in ``unit``; ``grid_mm`` the spacing of its distance grid."""
+    the file's coordinates are in ``unit``; ``grid_mm`` the spacing of its distance grid
+    (None: `DEFAULT_GRID_MM`, or coarser where the grid would pass `AUTO_GRID_POINTS`)."""
 
     name: str
     file: str
@@ -49,7 +52,7 @@ class MeshObstacle:
     xyz_mm: tuple[float, float, float] = (0.0, 0.0, 0.0)
     rpy_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
     unit: str = "mm"
-    grid_mm: float = DEFAULT_GRID_MM
+    grid_mm: float | None = None
 
     def __post_init__(self) -> None:
         who = f"mesh {self.name!r}"
@@ -61,10 +64,11 @@ class MeshObstacle:
             )
         object.__setattr__(self, "xyz_mm", _vector(self.xyz_mm, f"{who}: xyz_mm"))
         object.__setattr__(self, "rpy_deg", _vector(self.rpy_deg, f"{who}: rpy_deg"))
-        g = float(self.grid_mm)
-        if not (math.isfinite(g) and 0.1 <= g <= 1000.0):
-            raise InputError(f"{who}: grid_mm must be in [0.1, 1000] mm, got {self.grid_mm}")
-        object.__setattr__(self, "grid_mm", g)
+        if self.grid_mm is not None:
+            g = float(self.grid_mm)
+            if not (math.isfinite(g) and 0.1 <= g <= 1000.0):
+                raise InputError(f"{who}: grid_mm must be in [0.1, 1000] mm, got {self.grid_mm}")
+            object.__setattr__(self, "grid_mm", g)
         if not Path(self.file).is_file():
             raise InputError(f"{who}: no such mesh file {self.file}")
 
@@ -89,10 +93,25 @@ class MeshObstacle:
         """The trimesh in metres, in its own frame (`meshgrid.load_mesh`)."""
         return _mesh(str(Path(self.file).resolve()), sha256_file(self.file), self.unit)
 
+    def spacing(self, pad: float) -> float:
+        """The grid spacing [m] for a grid reaching ``pad`` [m] beyond the mesh: ``grid_mm``,
+        or the default made coarser (by 0.5 mm steps) to stay within `AUTO_GRID_POINTS`."""
+        if self.grid_mm is not None:
+            return self.grid_mm * 1e-3
+        span = np.asarray(self.mesh().extents, dtype=float) + 2.0 * pad
+        h = DEFAULT_GRID_MM * 1e-3
+        while math.prod(math.ceil(s / h) + 1 for s in span) > AUTO_GRID_POINTS:
+            h += 0.5e-3
+        return h
+
     def grid(self, pad: float) -> meshgrid.MeshGrid:
-        """Its signed-distance grid reaching ``pad`` [m] beyond the mesh (kept per process)."""
+        """Its signed-distance grid reaching ``pad`` [m] beyond the mesh (kept per process
+        and on disk); an error names the mesh and its file."""
         key = (str(Path(self.file).resolve()), sha256_file(self.file), self.unit)
-        return _grid(*key, self.grid_mm * 1e-3, round(float(pad), 6))
+        try:
+            return _grid(*key, round(self.spacing(pad), 9), round(float(pad), 6))
+        except InputError as exc:
+            raise InputError(f"mesh {self.name!r} ({self.file}): {exc}", exc.hint) from None
 
     def base_box(self) -> tuple[np.ndarray, np.ndarray] | None:
         """``(lo, hi)`` (3,) [m]: the box in the base frame around a base-frame mesh (None
@@ -160,7 +179,7 @@ def mesh_arrays(obstacles, pad: float) -> tuple[np.ndarray, np.ndarray, np.ndarr
     """The kernel's ``(rows, values, vertices)`` for the `MeshObstacle` among
     ``obstacles``, in their order (`meshgrid.pack_grids`)."""
     items = [
-        (o.frame_code, o.pose, o.grid(pad), probe_points(o.mesh(), o.grid_mm * 1e-3))
+        (o.frame_code, o.pose, o.grid(pad), probe_points(o.mesh(), o.spacing(pad)))
         for o in obstacles
         if isinstance(o, MeshObstacle)
     ]
