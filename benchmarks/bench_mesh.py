@@ -2,7 +2,7 @@
 20,000-triangle clamp beside the same clamp as a `[[cell.box]]`, per point evaluation and
 in a default optimize.
 
-    python benchmarks/bench_mesh.py [--placements 4000] [--budget 0] [--grid-mm 5]
+    python benchmarks/bench_mesh.py [--placements 4000] [--budget 0] [--grid-mm MM]
 
 Case: the default (fsw-heavy, curved-panel, 159 points, cell and collision on) plus a
 clamp block 0.3 × 0.3 × 0.8 m standing at (1.5, 0.75, 0.4) m in the robot base frame,
@@ -11,7 +11,8 @@ beside the workpiece: once as a box obstacle, once as an STL of a box whose face
 default without it. Times `Problem.fitness` on ``--placements`` random placements in the
 paper's bounds, interleaved, the median of three, and prints it per point evaluation
 (placements × seam points); then one multistart optimize each way (``--budget`` 0: the
-method's default budget). The grid is built once before the timings (its time printed).
+method's default budget). The grid (``--grid-mm``, default: the mesh's own rule, 5 mm made
+coarser to stay within 8 million points) is built once before the timings (time printed).
 """
 
 from __future__ import annotations
@@ -60,7 +61,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--placements", type=int, default=4000)
     ap.add_argument("--budget", type=int, default=0)
-    ap.add_argument("--grid-mm", type=float, default=5.0)
+    ap.add_argument("--grid-mm", type=float, default=None, help="default: the mesh's own")
     args = ap.parse_args()
     folder = Path(tempfile.mkdtemp())
     mesh = grid_box(SIZE)
@@ -79,7 +80,7 @@ def main() -> None:
     }
     grid = clamp.grid(with_mesh.kernel_input.meshes[0, 17])
     print(
-        f"clamp mesh: {len(mesh.faces):,} triangles; grid {args.grid_mm:g} mm, "
+        f"clamp mesh: {len(mesh.faces):,} triangles; grid {grid.h * 1e3:g} mm, "
         f"{' × '.join(map(str, grid.values.shape))} points, built in {built:.1f} s "
         f"(problem build included); clearance bound {1e3 * grid.capsule_bound:.1f} mm"
     )

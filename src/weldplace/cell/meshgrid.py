@@ -51,7 +51,8 @@ AXIS_STEP = 0.5
 #: columns of a mesh's row in `pack_grids`: frame (0 base, 1 workpiece), the rotation (row-major)
 #: and translation of the mesh's own frame in that frame, the grid's origin, spacing, pad,
 #: shape, offset into the flat values, bounding sphere (centre in the mesh frame, radius),
-#: the step along an axis, the first and the number of its vertices in the vertex array
+#: the step along an axis, the first and the number of its vertices in the vertex array, the
+#: mesh's bounding box (lo, hi in its own frame)
 ROW_FRAME, ROW_R, ROW_T, ROW_ORIGIN, ROW_H, ROW_PAD, ROW_SHAPE, ROW_OFFSET = (
     0,
     1,
@@ -62,7 +63,7 @@ ROW_FRAME, ROW_R, ROW_T, ROW_ORIGIN, ROW_H, ROW_PAD, ROW_SHAPE, ROW_OFFSET = (
     18,
     21,
 )
-ROW_SPHERE, ROW_STEP, ROW_VERTS, ROW_WIDTH = 22, 26, 27, 29
+ROW_SPHERE, ROW_STEP, ROW_VERTS, ROW_BOX, ROW_WIDTH = 22, 26, 27, 29, 35
 #: a mesh's frame: the robot base, or the workpiece (it moves with the placement)
 BASE, WORKPIECE = 0, 1
 
@@ -90,6 +91,12 @@ class MeshGrid:
     values: np.ndarray
     pad: float
     sphere: np.ndarray
+
+    @property
+    def box(self) -> np.ndarray:
+        """``(2, 3)`` [m]: the mesh's bounding box (the grid's less ``pad``)."""
+        hi = self.origin + self.h * (np.array(self.values.shape) - 1)
+        return np.stack([self.origin + self.pad, hi - self.pad])
 
     @property
     def bound(self) -> float:
@@ -332,6 +339,7 @@ def pack_grids(items) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         row[ROW_SPHERE : ROW_SPHERE + 4] = g.sphere
         row[ROW_STEP] = AXIS_STEP * g.h
         row[ROW_VERTS], row[ROW_VERTS + 1] = nv, len(v)
+        row[ROW_BOX : ROW_BOX + 6] = g.box.reshape(-1)
         rows.append(row)
         chunks.append(np.ascontiguousarray(g.values, dtype=float).reshape(-1))
         verts.append(np.asarray(v, dtype=float).reshape(-1, 3))
@@ -417,16 +425,34 @@ def segment_clearance(row, values, a, b, r, best):
     if math.sqrt(mx * mx + my * my + mz * mz) - row[ROW_SPHERE + 3] - 0.5 * L - r >= best:
         return best  # the bounding spheres clear by more than the best so far
     least = best + r  # on the distance of the axis
+    g = 0.0  # the segment's box against the mesh's: a lower bound of its distance
+    for k in range(3):
+        lo, hi = row[ROW_BOX + k], row[ROW_BOX + 3 + k]
+        d = max(min(a[k], b[k]) - hi, lo - max(a[k], b[k]), 0.0)
+        g += d * d
+    if g > 0.0 and (least <= 0.0 or g >= least * least):
+        return best
     step = row[ROW_STEP]
     inv = 1.0 / L if L > 0.0 else 0.0
     s = 0.0
     while True:
         t = min(s, L) * inv
-        f = grid_distance(row, values, a[0] + t * ex, a[1] + t * ey, a[2] + t * ez)
-        least = min(least, f)
+        x, y, z = a[0] + t * ex, a[1] + t * ey, a[2] + t * ez
+        # the distance to the mesh's box bounds the mesh's from below: no lookup (a memory
+        # access into a large grid) where that already clears the least so far
+        dx = max(row[ROW_BOX] - x, x - row[ROW_BOX + 3], 0.0)
+        dy = max(row[ROW_BOX + 1] - y, y - row[ROW_BOX + 4], 0.0)
+        dz = max(row[ROW_BOX + 2] - z, z - row[ROW_BOX + 5], 0.0)
+        db = math.sqrt(dx * dx + dy * dy + dz * dz)
+        if db > 0.0 and db >= least:  # outside the box: f ≥ db there, and 1-Lipschitz
+            jump = db - max(least, 0.0)  # (never into the box, where f may be below least)
+        else:
+            f = grid_distance(row, values, x, y, z)
+            least = min(least, f)
+            jump = f - least
         if s >= L:
             break
-        s += max(step, f - least)
+        s += max(step, jump)
     return least - r
 
 
