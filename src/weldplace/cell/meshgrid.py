@@ -505,10 +505,17 @@ def mesh_intrusion(rows, values, vertices, Rf, tf, box, has_box, pts):
         worst = 0.0
         for i in range(pts.shape[0]):
             x, y, z = to_mesh_frame(row, Rf, tf, (pts[i, 0], pts[i, 1], pts[i, 2]))
-            worst = max(worst, -grid_distance(row, values, x, y, z))
+            if _in_box(row, x, y, z):  # (outside the mesh's box it is outside the mesh)
+                worst = max(worst, -grid_distance(row, values, x, y, z))
         sx, sy, sz = to_base(row, row[ROW_SPHERE], row[ROW_SPHERE + 1], row[ROW_SPHERE + 2])
         gap = math.sqrt((sx - gx) ** 2 + (sy - gy) ** 2 + (sz - gz) ** 2)
-        if not has_box or gap >= reach + row[ROW_SPHERE + 3]:
+        # the mesh's sphere against the fixture box itself (in the box's frame)
+        dx, dy, dz = sx - tf[0], sy - tf[1], sz - tf[2]
+        qx = abs(Rf[0, 0] * dx + Rf[1, 0] * dy + Rf[2, 0] * dz - cx) - hx
+        qy = abs(Rf[0, 1] * dx + Rf[1, 1] * dy + Rf[2, 1] * dz - cy) - hy
+        qz = abs(Rf[0, 2] * dx + Rf[1, 2] * dy + Rf[2, 2] * dz - cz) - hz
+        out = math.sqrt(max(qx, 0.0) ** 2 + max(qy, 0.0) ** 2 + max(qz, 0.0) ** 2)
+        if not has_box or gap >= reach + row[ROW_SPHERE + 3] or out >= row[ROW_SPHERE + 3]:
             total += worst
             continue
         first, count = int(row[ROW_VERTS]), int(row[ROW_VERTS + 1])
@@ -540,9 +547,20 @@ def mesh_intrusion(rows, values, vertices, Rf, tf, box, has_box, pts):
                 y = Rf[1, 0] * lx + Rf[1, 1] * ly + Rf[1, 2] * lz + tf[1]
                 z = Rf[2, 0] * lx + Rf[2, 1] * ly + Rf[2, 2] * lz + tf[2]
                 px, py, pz = to_mesh_frame(row, Rf, tf, (x, y, z))
-                worst = max(worst, -grid_distance(row, values, px, py, pz))
+                if _in_box(row, px, py, pz):
+                    worst = max(worst, -grid_distance(row, values, px, py, pz))
         total += worst
     return total
+
+
+@njit(cache=True, inline="always")
+def _in_box(row, x, y, z):
+    """Whether ``x, y, z`` (the mesh's frame) lies in the mesh's bounding box."""
+    return (
+        row[ROW_BOX] <= x <= row[ROW_BOX + 3]
+        and row[ROW_BOX + 1] <= y <= row[ROW_BOX + 4]
+        and row[ROW_BOX + 2] <= z <= row[ROW_BOX + 5]
+    )
 
 
 @njit(cache=True, inline="always")
