@@ -26,6 +26,7 @@ import math
 import numpy as np
 
 from weldplace.cell import collision
+from weldplace.cell.meshgrid import mesh_clearance
 from weldplace.jitcache import njit
 from weldplace.objective.codes import Failure
 from weldplace.objective.layout import ROW_DEFICIT, ROW_Q
@@ -192,6 +193,7 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
             for r in range(3):
                 ends[i, m, r] = pa[r]
                 ends[i, m, 3 + r] = pb[r]
+    first_mesh = collision.FIRST_OBSTACLE + inp.boxes.shape[0] + inp.cyls.shape[0]
     checked = np.zeros(n, dtype=np.bool_)  # segment i → i+1 checked
     move = np.zeros((n, k))  # per segment and capsule: D and dev [m]
     dev = np.zeros((n, k))
@@ -225,6 +227,11 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
                 pa, pb, inp.caps[m, 7], int(inp.caps[m, 0]), Rf, tf, half, centre,
                 inp.has_box, inp.boxes, inp.cyls, spheres, cut, -1, br,
             )  # fmt: skip
+            if inp.meshes.shape[0] > 0:  # mesh obstacles (cell.meshgrid)
+                c, w = mesh_clearance(
+                    inp.meshes, inp.mesh_values, Rf, tf, pa, pb, inp.caps[m, 7], c, w,
+                    int(inp.caps[m, 0]), first_mesh,
+                )  # fmt: skip
             clear[i, m] = c
             what[i, m] = w
             if c < best:

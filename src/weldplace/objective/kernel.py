@@ -25,6 +25,7 @@ from numba import prange
 
 from weldplace.cell import collision
 from weldplace.cell.keepout import cell_violation
+from weldplace.cell.meshgrid import mesh_clearance, mesh_intrusion
 from weldplace.cell.obstacles import obstacle_intrusions
 from weldplace.jitcache import njit
 from weldplace.objective import between
@@ -478,6 +479,7 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
     sc = np.empty((2, 6, n))
     sq, cq = sc[0], sc[1]
     collision.joint_sincos(buf[ROW_Q : ROW_Q + 6], sq, cq)
+    first_mesh = collision.FIRST_OBSTACLE + inp.boxes.shape[0] + inp.cyls.shape[0]
     for i in range(n):
         if code[i] != OK:
             continue
@@ -486,6 +488,12 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
             frames, inp.caps, Rf, tf, half, centre, inp.has_box, inp.boxes, inp.cyls, spheres,
             inp.margin, br,
         )  # fmt: skip
+        for m in range(inp.caps.shape[0] if inp.meshes.shape[0] > 0 else 0):  # meshes
+            pa, pb = collision.capsule_ends(frames, inp.caps, m)
+            c, what = mesh_clearance(
+                inp.meshes, inp.mesh_values, Rf, tf, pa, pb, inp.caps[m, 7], c, what,
+                int(inp.caps[m, 0]), first_mesh,
+            )  # fmt: skip
         if c < inp.margin:
             _mark(code, joint, amount, i, COLLISION, what, c)
             excess[i] += inp.margin - c
@@ -557,6 +565,9 @@ def evaluate_batch(P, inp, out):
                 intr = np.empty(inp.boxes.shape[0] + inp.cyls.shape[0])
                 obstacle_intrusions(Rw, tw, inp.box, inp.has_box, pts, inp.boxes, inp.cyls, intr)
                 cell_viol[t] += intr.sum()
+            if inp.meshes.shape[0] > 0:  # seam points and fixture in base-frame meshes
+                M, V, W = inp.meshes, inp.mesh_values, inp.mesh_vertices
+                cell_viol[t] += mesh_intrusion(M, V, W, Rw, tw, inp.box, inp.has_box, pts)
         else:
             cell_viol[t] = 0.0
         Rb, tb = Rw, tw  # the placement in the base frame (cell and capsules)
