@@ -46,8 +46,9 @@ def _warm_rest() -> float:
     """The compiled code outside the kernel: robot/eigen.py, positioner/ladder.py,
     cell/meshgrid.py and robust.py's joint allowance (no callee shared with the kernel)."""
     import numpy as np
+    import trimesh
 
-    from weldplace.cell.meshgrid import MeshGrid, capsule_clearance, distances
+    from weldplace.cell.meshgrid import capsule_clearance, distances, mesh_grid
     from weldplace.objective.robust import joint_allowance
     from weldplace.positioner.ladder import explicit_dp, grid_dp, window_max
     from weldplace.robot.eigen import generalized_eigvalsh
@@ -64,10 +65,9 @@ def _warm_rest() -> float:
     grid_dp(S, Q, np.arange(4), (2, 2), np.ones((2, 2), np.int64), 0.3)
     window_max(rng.random(4), (2, 2), (1, 1))
     explicit_dp(S, rng.uniform(-1, 1, (3, 4, 2)), Q, np.full((2, 2), 0.9), 0.5)
-    values = rng.random((3, 3, 3))
-    grid = MeshGrid(np.zeros(3), 0.1, values, 0.2)
+    grid = mesh_grid(trimesh.creation.box(extents=(0.1, 0.1, 0.1)), 0.02)  # _band
     distances(grid, np.full((2, 3), 0.1))
-    capsule_clearance(values, grid.origin, 0.1, 0.2, np.full(3, 0.05), np.full(3, 0.15), 0.01)
+    capsule_clearance(grid, np.full(3, 0.05), np.full(3, 0.15), 0.01)
     return time.perf_counter() - t0
 
 
@@ -98,13 +98,17 @@ def pytest_configure(config):
         return
     if config.option.collectonly or os.environ.get("WELDPLACE_NO_WARMUP"):
         return
-    config._weldplace_warmup_s = warm_numba_cache()
+    try:
+        config._weldplace_warmup_s = warm_numba_cache()
+    except Exception as exc:  # only a head start: the tests compile what it missed
+        config._weldplace_warmup_error = f"{type(exc).__name__}: {exc}"
 
 
 def pytest_report_header(config):
     s = getattr(config, "_weldplace_warmup_s", None)
     if s is None:
-        return None
+        err = getattr(config, "_weldplace_warmup_error", None)
+        return None if err is None else f"numba cache warm-up failed (the tests compile): {err}"
     return "numba cache warmed in {:.1f} s (kernel {:.1f} s, the rest {:.1f} s)".format(*s)
 
 
