@@ -176,8 +176,9 @@ def test_csv_seam(tmp_path):
     assert res.exit_code == 0, res.output
     doc = json.loads(res.stdout)
     assert doc["n_points"] == 13  # 480 mm of arc at 40 mm
-    # Known gap (issue #22 merge): the static baseline's search does not apply the check
-    # between the points, its final evaluation does, so here it comes out infeasible.
+    # Known gap (docs/limitations.md): the static baseline comes out infeasible at its final
+    # evaluation here (two joint-6 steps of exactly the 30° limit), though its search, with
+    # the same Problem.fitness, found it feasible; the cause is not yet found.
     static = doc["static"]["S_P"]
     assert doc["coordinated"]["S_P"] > (static if static is not None else 0.0)
 
