@@ -12,7 +12,8 @@ from weldplace.cli.common import (
     placement_option,
 )
 from weldplace.cli.options import case_command
-from weldplace.objective.compensate import compensate_placement
+from weldplace.objective.compensate import compensate_part, compensate_placement
+from weldplace.objective.part import PartProblem
 from weldplace.results import compensate as files
 from weldplace.results.common import printed
 from weldplace.stability.compensation import MAX_ITERATIONS
@@ -51,13 +52,24 @@ def compensate(placement, max_iter, out_dir, as_json, spec, problem):
     max_lateral_deviation_mm from the linear model J·Δθ: the two can differ by ~10 %.
     In compensation.json points_file is the file name (relative to the folder); with
     --json it is the path under --out.
+
+    A case of several seams (docs/multiseam.md) compensates every seam at the one
+    placement, each as its own case: the points file has a seam column first, the JSON
+    the keys over the whole part and seams, one record per seam.
     """
     check_placement(placement, "--placement")
+    part = isinstance(problem, PartProblem)
     with compile_notice():
-        cp = compensate_placement(problem, np.array(placement), max_iter)
+        cp = (compensate_part if part else compensate_placement)(
+            problem, np.array(placement), max_iter
+        )
     doc = printed(files.write_compensation(out_dir, cp, spec), out_dir, ("points_file",))
     if as_json:
         emit_json(doc)
+        return
+    if part:
+        _echo_part(doc)
+        click.echo(f"written    {doc['points_file']}, {out_dir / RESULT_FILE}")
         return
     click.echo(
         f"compensated in {doc['iterations']} iteration(s), {problem.n_points} seam points, "
@@ -83,3 +95,39 @@ def compensate(placement, max_iter, out_dir, as_json, spec, problem):
     if doc.get("collision_checked_note"):  # issue #22: say when a check is off
         click.echo(f"collision  not checked: {doc['collision_checked_note']}")
     click.echo(f"written    {doc['points_file']}, {out_dir / RESULT_FILE}")
+
+
+def _echo_part(doc: dict) -> None:
+    """The text of a part's compensation: the part's largest residual and lateral
+    deviation, then one block per seam."""
+    click.echo(
+        f"part       {doc['n_seams']} seams, {doc['n_points']} points, compensated at one "
+        f"placement; largest over all seams: residual {doc['residual_before_mm']:.3f} mm "
+        f"before, {doc['residual_after_mm']:.2e} mm after; lateral "
+        f"{doc['max_lateral_before_mm']:.3f} mm before, {doc['max_lateral_after_mm']:.2e} mm "
+        "after (deflected pose, full FK)"
+    )
+    for k, s in enumerate(doc["seams"], start=1):
+        click.echo(
+            f"seam {k}     {s['label']} ({s['seam']}): {s['n_points']} points, "
+            f"{s['iterations']} iteration(s), {s['configuration']}"
+            + ("" if s["feasible"] else ", INFEASIBLE commanded path")
+        )
+        click.echo(
+            f"  residual before {s['residual_before_mm']:.3f} mm / "
+            f"{s['residual_before_deg']:.4f}°, after {s['residual_after_mm']:.2e} mm / "
+            f"{s['residual_after_deg']:.1e}°"
+        )
+        click.echo(
+            f"  lateral  largest {s['max_lateral_before_mm']:.3f} mm before, "
+            f"{s['max_lateral_after_mm']:.2e} mm after"
+        )
+        if "max_lateral_before_std_mm" in s:
+            click.echo(
+                f"           before ± {Z95 * s['max_lateral_before_std_mm']:.3f} mm (95 %, the "
+                "robot file's stiffness uncertainty)"
+            )
+        for f in s["failures"][:5]:
+            click.echo(f"    point {f['point']}: {f['text']}")
+    if doc.get("collision_checked_note"):
+        click.echo(f"collision  not checked: {doc['collision_checked_note']}")

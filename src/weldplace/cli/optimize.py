@@ -103,11 +103,6 @@ def optimize(
         raise click.BadParameter(
             "needs --out DIR for the compensated path", param_hint="--compensate"
         )
-    if with_compensation and isinstance(problem, PartProblem):
-        raise click.BadParameter(
-            f"takes a case of one seam; this one has {problem.n_seams} (docs/multiseam.md)",
-            param_hint="--compensate",
-        )
     if compensate_max_iter is not None and not with_compensation:
         raise click.BadParameter("applies to --compensate only", param_hint="--max-iter")
     show = sys.stderr.isatty() and not as_json
@@ -136,10 +131,11 @@ def optimize(
     cp = None
     if out_dir is not None and with_compensation and record["feasible"]:
         # before anything is written: a compensation that fails leaves no folder behind
-        from weldplace.objective.compensate import compensate_placement
+        from weldplace.objective.compensate import compensate_part, compensate_placement
         from weldplace.stability.compensation import MAX_ITERATIONS
 
-        cp = compensate_placement(problem, run.result.x, compensate_max_iter or MAX_ITERATIONS)
+        how = compensate_part if isinstance(problem, PartProblem) else compensate_placement
+        cp = how(problem, run.result.x, compensate_max_iter or MAX_ITERATIONS)
     if out_dir is not None:
         if cp is not None:
             comp = comp_files.write_compensation(out_dir, cp, spec)

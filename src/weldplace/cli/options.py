@@ -38,7 +38,7 @@ ON_REQUEST = ("objective", "combine", "min_frequency_margin_pct", "spindle_rpm",
 #: the option that may be given more than once: each a seam of one part (docs/multiseam.md)
 MULTIPLE = ("seam",)
 #: the commands that take a case of several seams (the others refuse it in one line)
-PART_COMMANDS = ("optimize", "evaluate")
+PART_COMMANDS = ("optimize", "evaluate", "compensate", "modes")
 _SAME = object()
 
 
@@ -233,7 +233,7 @@ def case_command(
                 raise InputError(
                     f"{ctx.info_name} takes one seam; this case has {len(spec.seams)} "
                     "([[seam]] tables or --seam given more than once)",
-                    f"of several seams, {' and '.join(PART_COMMANDS)} take a whole part "
+                    f"of the case commands, {', '.join(PART_COMMANDS)} take a whole part "
                     "(docs/multiseam.md); give "
                     + ("one --seam here" if seam else "this command a case of one seam"),
                 )

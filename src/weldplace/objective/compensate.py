@@ -183,3 +183,67 @@ def _not_converged(res: Compensation, nominal: Evaluation, limit: int) -> str:
         f"compensation did not converge in {limit} iteration(s) at {len(bad)} of "
         f"{len(res.status)} seam points (nothing written): " + "; ".join(parts) + more
     )
+
+
+@dataclass(frozen=True)
+class PartCompensation:
+    """The compensated path of every seam of a part (`objective.part.PartProblem`) at its
+    one placement: ``paths[k]`` is seam k's `CompensatedPath`, each by `compensate_placement`
+    of that seam's own problem (issue #26)."""
+
+    part: object  #: the `PartProblem`
+    placement: np.ndarray  #: (6,) [m, °]
+    paths: tuple[CompensatedPath, ...]
+    max_iterations: int = MAX_ITERATIONS
+
+    @property
+    def feasible(self) -> bool:
+        return all(cp.feasible for cp in self.paths)
+
+    def rows(self) -> list[dict]:
+        """Every seam's `CompensatedPath.rows`, ``seam`` (1-based) first."""
+        return [{"seam": k, **row} for k, cp in enumerate(self.paths, start=1) for row in cp.rows()]
+
+    def summary(self) -> dict:
+        """The keys of `CompensatedPath.summary` over the whole part (the largest residual
+        and lateral deviation of any seam, the most iterations, feasible only if every
+        commanded path is; ``failures`` with their ``seam``), and ``seams``: per seam its
+        ``label``, ``seam``, ``n_points`` and own summary."""
+        own = [cp.summary() for cp in self.paths]
+        out = dict(own[0])
+        for key in (
+            "residual_before_mm",
+            "residual_before_deg",
+            "residual_after_mm",
+            "residual_after_deg",
+            "max_lateral_before_mm",
+            "max_lateral_after_mm",
+            "iterations",
+        ):
+            out[key] = max(s[key] for s in own)
+        out["feasible"] = self.feasible
+        out["configuration"] = ", ".join(s["configuration"] for s in own)
+        out["failures"] = [
+            {"seam": k, **f} for k, s in enumerate(own, start=1) for f in s["failures"]
+        ]
+        seams = []
+        for label, cp, s in zip(self.part.labels, self.paths, own, strict=True):
+            rec = {k: v for k, v in s.items() if k not in ("lateral_model_note", "settings")}
+            seams.append(
+                {"label": label, "seam": cp.problem.seam.name, "n_points": cp.problem.n_points}
+                | rec
+            )
+        return {**out, "n_seams": len(self.paths), "n_points": self.part.n_points, "seams": seams}
+
+
+def compensate_part(part, P, max_iterations: int = MAX_ITERATIONS) -> PartCompensation:
+    """Compensate every seam of ``part`` (a `PartProblem`) at its one placement ``P (6,)``
+    [m, °], each through `compensate_placement`; an error names the seam."""
+    P = np.asarray(P, dtype=float)
+    paths = []
+    for k, (problem, label) in enumerate(zip(part.problems, part.labels, strict=True), start=1):
+        try:
+            paths.append(compensate_placement(problem, P, max_iterations))
+        except (InputError, RunError) as exc:
+            raise type(exc)(f"seam {k} ({label}): {exc}", exc.hint) from None
+    return PartCompensation(part, P, tuple(paths), max_iterations)

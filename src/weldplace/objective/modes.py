@@ -92,6 +92,29 @@ def path_modes(problem: Problem, q: np.ndarray, feasible: bool, configuration: s
                      configuration=configuration)  # fmt: skip
 
 
+def part_modes(part, P, where: str = "--placement") -> tuple[SeamModes, ...]:
+    """`seam_modes` of every seam of ``part`` (a `PartProblem`) at its one placement
+    ``P (6,)``; an error names the seam (issue #26)."""
+    out = []
+    for k, (problem, label) in enumerate(zip(part.problems, part.labels, strict=True), start=1):
+        out.append(seam_modes(problem, P, where=f"{where} (seam {k}, {label})"))
+    return tuple(out)
+
+
+def joined_modes(modes) -> SeamModes:
+    """The modes of several seams as one `SeamModes` of all their points in weld order
+    (feasible only if every seam is; the configurations comma-separated; ``s_mm`` as each
+    seam's own): what the summaries over a whole part are computed from."""
+    return SeamModes(
+        f=np.concatenate([m.f for m in modes]),
+        shapes=np.concatenate([m.shapes for m in modes]),
+        q=np.concatenate([m.q for m in modes]),
+        s_mm=np.concatenate([m.s_mm for m in modes]),
+        feasible=all(m.feasible for m in modes),
+        configuration=", ".join(m.configuration for m in modes),
+    )
+
+
 #: [kg] link 6 lighter than this holds no FSW spindle (they weigh some 50–300 kg;
 #: fsw-heavy's estimate: flange 20 kg + spindle 180 kg)
 SPINDLE_MIN_KG = 50.0

@@ -1,7 +1,9 @@
 """The compensated path of one placement (``weldplace compensate --out``, or beside a run
 with ``optimize --compensate``): ``compensated_points.csv`` (the commanded path per seam
 point) and ``compensation.json`` (`objective.compensate.CompensatedPath.summary`, the
-placement, the case).
+placement, the case). Of a part (issue #26): every seam's rows with a ``seam`` column
+first, and the record's keys over the whole part plus ``n_seams`` and ``seams``
+(`objective.compensate.PartCompensation.summary`).
 
 Read back, the points file must agree with the record: its largest lateral deviations and
 residual are those ``compensation.json`` states (`CROSS_CHECK`), so an edited file is
@@ -19,7 +21,8 @@ import numpy as np
 from weldplace.errors import StudyError
 from weldplace.files import dump_json, load_json
 from weldplace.io import write_csv_atomic, write_text_atomic
-from weldplace.objective.compensate import EXTRA_COLUMNS, CompensatedPath
+from weldplace.objective.compensate import EXTRA_COLUMNS, CompensatedPath, PartCompensation
+from weldplace.objective.part import PartProblem
 from weldplace.objective.report import POINT_COLUMNS
 from weldplace.objective.spec import ProblemSpec
 from weldplace.results.common import build_problem, case_fields, finite, record_spec
@@ -57,28 +60,43 @@ DEVIATION_COLUMNS = (
 )
 
 
-def compensation_record(cp: CompensatedPath, spec: ProblemSpec) -> dict:
-    """What ``compensation.json`` holds and ``compensate --json`` prints (there with
-    ``points_file`` as the path under the folder)."""
-    pr = cp.problem  # ± of the nominal path from the robot file's stiffness uncertainty
+def _uncertainty(cp: CompensatedPath) -> dict:
+    """± of the nominal path from the robot file's stiffness uncertainty (where it has one)."""
+    pr = cp.problem
     lat = 1e3 * cp.result.deviation_before[:, 1]
     unc = lateral_uncertainty(pr.robot, cp.nominal.q[0], lat, pr.force, pr.torque)
+    return {k.replace("deviation", "before"): v for k, v in unc.items()}
+
+
+def compensation_record(cp: CompensatedPath | PartCompensation, spec: ProblemSpec) -> dict:
+    """What ``compensation.json`` holds and ``compensate --json`` prints (there with
+    ``points_file`` as the path under the folder)."""
+    summary = cp.summary()
+    if isinstance(cp, PartCompensation):
+        for s, path in zip(summary["seams"], cp.paths, strict=True):
+            s.update(_uncertainty(path))
+        problem, unc = cp.part, {}
+    else:
+        problem, unc = cp.problem, _uncertainty(cp)
     return {
-        **cp.summary(),
-        **{k.replace("deviation", "before"): v for k, v in unc.items()},
+        **summary,
+        **unc,
         "placement": cp.placement.tolist(),
         "points_file": POINTS_FILE,
         **case_fields(spec),
-        **cp.problem.collision_record(),  # issue #22: say when a check is off
+        **problem.collision_record(),  # issue #22: say when a check is off
     }
 
 
-def write_compensation(folder: Path, cp: CompensatedPath, spec: ProblemSpec) -> dict:
+def write_compensation(
+    folder: Path, cp: CompensatedPath | PartCompensation, spec: ProblemSpec
+) -> dict:
     """Write `POINTS_FILE`, then `RESULT_FILE`, into ``folder``; return the record."""
     folder = Path(folder)
     record = compensation_record(cp, spec)
     folder.mkdir(parents=True, exist_ok=True)
-    write_csv_atomic(folder / POINTS_FILE, cp.rows(), (*POINT_COLUMNS, *EXTRA_COLUMNS))
+    first = ("seam",) if isinstance(cp, PartCompensation) else ()
+    write_csv_atomic(folder / POINTS_FILE, cp.rows(), (*first, *POINT_COLUMNS, *EXTRA_COLUMNS))
     write_text_atomic(folder / RESULT_FILE, dump_json(record) + "\n")
     return record
 
@@ -102,6 +120,18 @@ def load_compensation(folder: Path) -> dict | None:
     ok = ok and all(finite(doc[k]) for k in KEYS[1:-1]) and isinstance(doc["feasible"], bool)
     if not ok:
         raise StudyError(f"{js}: damaged {RESULT_FILE}: malformed values", HINT)
+    if "seams" in doc:  # a part's (issue #26): every seam's record holds the same keys
+        seams = doc["seams"]
+        ok = isinstance(seams, list) and len(seams) >= 1 and doc.get("n_seams") == len(seams)
+        ok = ok and all(
+            isinstance(s, dict)
+            and all(k in s for k in KEYS[1:])
+            and all(finite(s[k]) for k in KEYS[1:-1])
+            and isinstance(s.get("n_points"), int)
+            for s in seams
+        )
+        if not ok:
+            raise StudyError(f"{js}: damaged {RESULT_FILE}: malformed seams", HINT)
     return doc
 
 
@@ -121,22 +151,44 @@ def read_columns(path: Path, names, n: int | None = None) -> np.ndarray:
     return data.reshape(len(rows), len(names))
 
 
-def compensated_points(folder: Path, doc: dict, n: int) -> dict[str, np.ndarray]:
+def compensated_points(
+    folder: Path, doc: dict, n: int, seam: int | None = None
+) -> dict[str, np.ndarray]:
     """The points file of a checked `load_compensation` record as columns
     (`DEVIATION_COLUMNS` and those of `CROSS_CHECK`), refused where its largest lateral
-    deviations or residual are not the record's: the file was edited, or is another run's."""
+    deviations or residual are not the record's: the file was edited, or is another run's.
+
+    Of a part's record (with ``seams``) every seam's rows are checked against its own
+    record too, and with ``seam`` (1-based) only that seam's rows are returned."""
     path = Path(folder) / POINTS_FILE
     names = list(dict.fromkeys((*DEVIATION_COLUMNS, *CROSS_CHECK.values())))
-    data = read_columns(path, names, n)
-    cols = {c: data[:, i] for i, c in enumerate(names)}
-    for key, col in CROSS_CHECK.items():
-        have, want = float(np.abs(cols[col]).max()), float(doc[key])
-        if not abs(have - want) <= CROSS_RTOL * abs(want) + CROSS_ATOL:
+    seams = doc.get("seams")
+    data = read_columns(path, [*(["seam"] if seams else []), *names], n)
+    which = data[:, 0].astype(int) if seams else np.ones(len(data), dtype=int)
+    if seams:
+        data = data[:, 1:]
+        counts = [int(np.sum(which == k)) for k in range(1, len(seams) + 1)]
+        if counts != [s["n_points"] for s in seams]:
             raise StudyError(
-                f"{path}: largest |{col}| {have:.6g} mm, but {RESULT_FILE} says {key} = "
-                f"{want:.6g} mm: the file was edited or belongs to another run",
+                f"{path}: damaged {POINTS_FILE}: rows per seam {counts}, but {RESULT_FILE} "
+                f"says {[s['n_points'] for s in seams]}",
                 HINT,
             )
+    cols = {c: data[:, i] for i, c in enumerate(names)}
+    records = [("", doc, np.ones(len(data), bool))]
+    if seams:
+        records += [(f"seam {k}: ", s, which == k) for k, s in enumerate(seams, start=1)]
+    for where, rec, rows in records:
+        for key, col in CROSS_CHECK.items():
+            have, want = float(np.abs(cols[col][rows]).max()), float(rec[key])
+            if not abs(have - want) <= CROSS_RTOL * abs(want) + CROSS_ATOL:
+                raise StudyError(
+                    f"{path}: {where}largest |{col}| {have:.6g} mm, but {RESULT_FILE} says "
+                    f"{key} = {want:.6g} mm: the file was edited or belongs to another run",
+                    HINT,
+                )
+    if seam is not None:
+        cols = {c: v[which == seam] for c, v in cols.items()}
     return cols
 
 
@@ -156,6 +208,8 @@ class CompensateFolder:
 
     @property
     def title(self) -> str:
+        if isinstance(self.problem, PartProblem):
+            return f"a part of {self.problem.n_seams} seams: compensated placement"
         return f"{self.problem.seam.name}: compensated placement"
 
 
