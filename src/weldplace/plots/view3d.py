@@ -93,15 +93,33 @@ def _num(v, fmt: str) -> str:
     return "–" if v is None or not math.isfinite(v) else format(v, fmt)
 
 
+def seam_of_points(scene) -> list[tuple[int, str, int, int]]:
+    """Per point of ``scene``: its seam (1-based), the seam's label, the point within the
+    seam (1-based) and the seam's points; a scene of one seam is seam 1 of ``n`` points."""
+    seams = scene.seams or [("", 0, scene.n)]
+    return [
+        (k, label, i + 1, n)
+        for k, (label, _start, n) in enumerate(seams, start=1)
+        for i in range(n)
+    ]
+
+
 def hover_texts(scene) -> list[str]:
-    """One line-broken text per seam point: index, arc length, S, L_e, L_a2, L_a3, the
-    deviation, the frequency margin where known, joint angles, the failure if any."""
+    """One line-broken text per seam point: index (of a part: the seam and the point in
+    it), arc length, S, L_e, L_a2, L_a3, the deviation, the frequency margin where known,
+    joint angles, the failure if any."""
     p = scene.points
     out = []
+    which = seam_of_points(scene)
     for i in range(len(p["S"])):
         q = " ".join(_num(v, ".1f") for v in p["q_deg"][i])
+        k, label, j, n = which[i]
+        where = (
+            f"seam {k} ({html.escape(label)}): point {j} of {n}" if scene.seams else
+            f"point {i + 1} of {len(p['S'])}"
+        )  # fmt: skip
         lines = [
-            f"point {i + 1} of {len(p['S'])}, s = {_num(p['s_mm'][i], '.0f')} mm",
+            f"{where}, s = {_num(p['s_mm'][i], '.0f')} mm",
             f"S = {_num(p['S'][i], '.4f')}, L_e = {_num(p['L_e'][i], '.4f')} N/µm",
             f"L_a2 = {_num(p['L_a2'][i], '.3f')} m, L_a3 = {_num(p['L_a3'][i], '.3f')} m",
             f"lateral deviation {_num(p['dev_lateral_mm'][i], '.2f')} mm "
@@ -189,17 +207,25 @@ def view_figure(scene, height: int = 720):
     if len(scene.seam):
         key = next(iter(scene.colourings))
         spec = _colour_spec(*scene.colourings[key])
-        placed = transform(F0[WORKPIECE], scene.seam)
-        colour = np.array([np.nan if v is None else v for v in spec["values"]], dtype=float)
+        # a part's seams are one trace, a gap (null) between two seams breaks its line;
+        # ``index`` takes a point to its place in the trace
+        starts = [start for _label, start, _n in scene.seams[1:]]
+        index = [i + int(np.searchsorted(starts, i, side="right")) for i in range(scene.n)]
+        gapped = np.insert(scene.seam, starts, np.nan, axis=0)
+        placed = transform(F0[WORKPIECE], gapped)
+        colour = np.insert(np.asarray(scene.colourings[key][1], float), starts, np.nan)
         scale = {"colorscale": spec["colorscale"], "cmin": spec["cmin"], "cmax": spec["cmax"]}
+        texts = hover_texts(scene)
+        for at in reversed(starts):
+            texts.insert(at, "")
         traces.append(
             go.Scatter3d(
                 x=_r(placed[:, 0]),
                 y=_r(placed[:, 1]),
                 z=_r(placed[:, 2]),
                 mode="lines+markers",
-                name="seam",
-                text=hover_texts(scene),
+                name="seam" if not scene.seams else f"seams ({len(scene.seams)}, in weld order)",
+                text=texts,
                 hovertemplate="%{text}<extra></extra>",
                 line={"width": 6, "color": colour, **scale},
                 marker={
@@ -213,8 +239,13 @@ def view_figure(scene, height: int = 720):
         )
         data["seam"] = {
             "trace": len(traces) - 1,
-            "parts": [{"frame": WORKPIECE, "v": _r(scene.seam)}],
+            "parts": [{"frame": WORKPIECE, "v": _r(gapped)}],
+            "index": index,
         }
+        if scene.seams:  # the slider's label names the seam of the point (issue #26)
+            data["seams"] = [
+                {"label": label, "start": start, "n": n} for label, start, n in scene.seams
+            ]
         tcp = scene.tcp
         traces.append(
             go.Scatter3d(
@@ -228,7 +259,13 @@ def view_figure(scene, height: int = 720):
             )
         )
         data["marker"] = {"trace": len(traces) - 1, "tcp": _r(tcp)}
-        data["colourings"] = {k: _colour_spec(*c) for k, c in scene.colourings.items()}
+        data["colourings"] = {
+            k: {
+                **_colour_spec(*c),
+                "values": _r(np.insert(np.asarray(c[1], float), starts, np.nan)),
+            }
+            for k, c in scene.colourings.items()
+        }
         data["colour"] = key
     for layer in scene.layers:
         traces += _layer_traces(layer, go)

@@ -21,16 +21,23 @@ def same_placement(a, b) -> bool:
     return bool(np.allclose(np.asarray(a, float), np.asarray(b, float), rtol=0, atol=1e-9))
 
 
-def deviation_section(folder: Path, problem, P, img) -> str:
+def deviation_section(folder: Path, problem, P, img, part=None, seam: int | None = None) -> str:
     """Deviation along the seam at placement ``P``: the kernel's linear one, or, where the
     folder holds a compensated path of ``P``, its nominal and predicted (compensated)
     deviations and residuals (the points file cross-checked against compensation.json).
     A compensation of another placement is left out, with a note; a damaged or edited
-    one is a `StudyError`."""
+    one is a `StudyError`. Of seam ``seam`` (1-based) of ``part`` (a `PartProblem`,
+    ``problem`` its seam's): that seam's rows and record of a part's compensation."""
     from weldplace.plots.deflection import deviation_figure  # matplotlib
 
     ev = problem.evaluate(np.asarray(P, dtype=float))
     comp = comp_files.load_compensation(folder)
+    if comp is not None and part is not None and comp.get("n_seams") != part.n_seams:
+        raise StudyError(
+            f"{folder / comp_files.RESULT_FILE}: a compensation of "
+            f"{comp.get('n_seams') or 1} seam(s) beside a part of {part.n_seams}",
+            comp_files.HINT,
+        )
     other = ""
     if comp is not None and not same_placement(comp["placement"], P):
         other = (
@@ -42,7 +49,10 @@ def deviation_section(folder: Path, problem, P, img) -> str:
         comp = None
     table = ""
     if comp is not None:
-        cols = comp_files.compensated_points(folder, comp, problem.n_points)
+        n = problem.n_points if part is None else part.n_points
+        cols = comp_files.compensated_points(folder, comp, n, seam)
+        if part is not None:
+            comp = comp["seams"][seam - 1]
         s_mm = cols["s_mm"]
         nominal = np.stack([cols[f"nominal_dev_{c}_mm"] for c in ("feed", "lateral", "plunge")], 1)
         after = np.stack([cols[f"predicted_dev_{c}_mm"] for c in ("feed", "lateral", "plunge")], 1)

@@ -297,13 +297,8 @@ def _pareto_of_run(folder: Path, img) -> list[str]:
     return [pareto_section(folder, doc, img)]
 
 
-def _part_page(res, img) -> tuple[str, list[str]]:
-    """A part's run (issue #26): the part's setup, one row per seam (the weakest marked),
-    then one section per seam: its legs and its placement section."""
-    part, r, spec = res.problem, res.record, res.spec
-    P = np.array(r["placement"], dtype=float)
-    ev = part.evaluate(P)
-    rec = part_record(part, ev)
+def _part_setup(part, spec, combine: str) -> str:
+    """The setup table of a part (issue #26)."""
     bounds = ", ".join(
         f"{v} = {lo:g}" if lo == hi else f"{v} ∈ [{lo:g}, {hi:g}]"
         for v, lo, hi in zip(VARIABLES, spec.lower, spec.upper, strict=True)
@@ -311,12 +306,23 @@ def _part_page(res, img) -> tuple[str, list[str]]:
     setup = [
         ["robot", f"{part.robot.name} ({part.robot.source})"],
         ["seams", f"{part.n_seams}, {part.n_points} points, welded in this order"],
-        ["combine", rec["combine"]],
+        ["combine", combine],
         ["bounds (m, °)", bounds],
         ["cell", "off (the paper's bare problem)" if not spec.cell else "on"],
         ["arm and tool collision", part.collision_note or "checked"],
     ]
-    body = ["<h2>Setup</h2>" + table(["", ""], setup, left=2)]
+    return "<h2>Setup</h2>" + table(["", ""], setup, left=2)
+
+
+def _part_page(res, img) -> tuple[str, list[str]]:
+    """A part's run (issue #26): the part's setup, one row per seam (the weakest marked),
+    then one section per seam: its placement section, its legs and its deviation (the
+    compensated path where the folder holds one)."""
+    part, r, spec = res.problem, res.record, res.spec
+    P = np.array(r["placement"], dtype=float)
+    ev = part.evaluate(P)
+    rec = part_record(part, ev)
+    body = [_part_setup(part, spec, rec["combine"])]
     rows = []
     for k, s in enumerate(rec["seams"], start=1):
         rows.append([
@@ -349,6 +355,8 @@ def _part_page(res, img) -> tuple[str, list[str]]:
         one = {"placement": r["placement"], "configuration": s["configuration"]}
         section = _placement_section(p, one, f"Seam {k}: {s['label']}{mark}", seam_img)
         body.append(section + "<p>Legs (split at corners sharper than 30°):</p>" + legs)
+        if s["feasible"]:
+            body.append(_seam_deviation(res.folder, part, k, P, seam_img))
     title = f"Placement of a part of {part.n_seams} seams ({r['method']}, seed {r['seed']})"
     return title, body
 
@@ -399,14 +407,37 @@ def _pareto_page(res, img) -> tuple[str, list[str]]:
     return title, body
 
 
+def _seam_deviation(folder: Path, part, k: int, P, img) -> str:
+    """Seam ``k``'s (1-based) deviation section of a part, its heading demoted."""
+    text = deviation_section(folder, part.problems[k - 1], P, img, part, k)
+    return text.replace("<h2>Deviation", f"<h3>Seam {k}: deviation", 1).replace(
+        "wrench</h2>", "wrench</h3>", 1
+    )
+
+
 def _compensate_page(res, img) -> tuple[str, list[str]]:
-    title = f"Compensated path of {res.problem.seam.name}"
     P = np.array(res.placement, dtype=float)
-    body = [
-        _setup(res.spec, res.problem),
+    where = (
         "<h2>Placement</h2><p>"
         + html.escape(", ".join(f"{v:.6g}" for v in P))
-        + " (x, y, z [m], A, B, C [°])</p>",
+        + " (x, y, z [m], A, B, C [°])</p>"
+    )
+    part = res.problem
+    if isinstance(part, PartProblem):  # issue #26: one section per seam
+        title = f"Compensated path of a part of {part.n_seams} seams"
+        body = [_part_setup(part, res.spec, part.combine), where]
+        for k, label in enumerate(part.labels, start=1):
+
+            def seam_img(fig, alt, name, k=k):
+                return img(fig, f"seam {k}: {alt}", f"seam{k}_{name}")
+
+            body.append(f"<h2>Seam {k}: {html.escape(label)}</h2>")
+            body.append(_seam_deviation(res.folder, part, k, P, seam_img))
+        return title, body
+    title = f"Compensated path of {res.problem.seam.name}"
+    body = [
+        _setup(res.spec, res.problem),
+        where,
         deviation_section(res.folder, res.problem, P, img),
     ]
     return title, body
@@ -437,12 +468,9 @@ def build_report(folder: str | Path) -> Path:
     res = results.open(folder)
     out = folder / REPORT_FILE
     check_targets([out, folder / FIGURES_DIR], dirs=(folder / FIGURES_DIR,))
-    if isinstance(getattr(res, "problem", None), PartProblem):  # no 3D view of a part yet
-        view = '<p class="note">The 3D view takes a run of one seam in this version.</p>'
-    else:
-        scene = scene_of(res)
-        scene.triads += program_triads(folder)
-        view = "<h2>Interactive cell view</h2>" + view_html(scene)
+    scene = scene_of(res)
+    scene.triads += program_triads(folder)
+    view = "<h2>Interactive cell view</h2>" + view_html(scene)
     img = Figures(folder / FIGURES_DIR)
     title, body = PAGES[res.kind](res, img)
     body = [*body, *programs_section(folder)]

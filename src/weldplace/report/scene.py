@@ -17,6 +17,7 @@ import numpy as np
 from weldplace.cell.meshes import MeshObstacle
 from weldplace.cell.obstacles import Box
 from weldplace.cell.placement import placement_pose
+from weldplace.objective.part import PartProblem
 from weldplace.objective.report import point_rows
 from weldplace.plots.view3d import WORKPIECE, box_mesh, lathe_mesh, segment_mesh, transform
 from weldplace.robot.capsules import TOOL_FRAME
@@ -82,6 +83,9 @@ class Scene:
     #: static frames drawn as axis triads: ``(label, T (4, 4) in the robot base frame [m])``
     #: (an exported program's base and tool, `report.programs`)
     triads: list = field(default_factory=list)
+    #: the seams of a part in weld order, ``(label, first point, points)`` each, the
+    #: points of all of them one after another (empty: one seam; issue #26)
+    seams: list = field(default_factory=list)
 
     @property
     def n(self) -> int:
@@ -201,26 +205,45 @@ def colourings(points: dict) -> dict:
 
 def placement_scene(problem, P, title: str, margin_pct=None) -> Scene:
     """The scene of one static placement ``P (6,)`` [m, °] of ``problem``; the slider
-    starts at the weakest point. ``margin_pct (n,)``: frequency margins where known."""
+    starts at the weakest point. ``margin_pct (n,)``: frequency margins where known.
+
+    Of a part (`PartProblem`) the points of every seam one after another in weld order,
+    each seam's robot in its own configuration; `Scene.seams` says where each begins."""
 
     P = np.asarray(P, dtype=float)
-    ev = problem.evaluate(P)
-    rows = point_rows(problem, P, ev)
+    part = isinstance(problem, PartProblem)
+    problems = problem.problems if part else (problem,)
     T_w = placement_pose(P)
-    q = np.where(np.isfinite(ev.q[0]).all(axis=1, keepdims=True), ev.q[0], np.nan)
-    frames = with_workpiece(robot_frames(problem.robot, q), T_w)
+    frames, rows, seams = [], [], []
+    for label, p in zip(problem.labels if part else ("",), problems, strict=True):
+        ev = p.evaluate(P)
+        q = np.where(np.isfinite(ev.q[0]).all(axis=1, keepdims=True), ev.q[0], np.nan)
+        frames.append(with_workpiece(robot_frames(p.robot, q), T_w))
+        seams.append((label, len(rows), p.n_points))
+        rows += point_rows(p, P, ev)
+    frames = np.concatenate(frames)
+    seam = np.concatenate([p.seam.points for p in problems])
     points = rows_to_points(rows, problem.robot, margin_pct)
     bodies = robot_bodies(problem.robot)
-    fix = fixture_body(problem.seam)
-    placed = problem.seam.points @ T_w[:3, :3].T + T_w[:3, 3]
+    placed = seam @ T_w[:3, :3].T + T_w[:3, 3]
     bodies += cell_bodies(problem.cell, extent_of(placed, frames[..., :3, 3]))
-    if fix is not None:
-        bodies.append(fix)
+    fixtures = []
+    for p in problems:  # the seams of a part share their fixture: drawn once
+        fix = fixture_body(p.seam)
+        if fix is not None and not any(np.array_equal(fix.verts, f.verts) for f in fixtures):
+            fixtures.append(fix)
+    bodies += fixtures
     S = points["S"]
     start = int(np.nanargmin(S)) if np.isfinite(S).any() else 0
-    return Scene(
-        title, frames, bodies, problem.seam.points.copy(), points, colourings(points), start
-    )
+    scene = Scene(title, frames, bodies, seam, points, colourings(points), start)
+    if part:
+        scene.seams = seams
+        names = ", ".join(f"{k} {label}" for k, (label, _s, _n) in enumerate(seams, start=1))
+        scene.notes.append(
+            f"A part of {len(seams)} seams: the slider walks them in weld order ({names}), "
+            "the robot in each seam's own configuration; the moves between seams are not drawn."
+        )
+    return scene
 
 
 def rows_to_points(rows: list[dict], robot, margin_pct=None) -> dict:

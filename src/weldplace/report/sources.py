@@ -11,6 +11,7 @@ import numpy as np
 from weldplace import results
 from weldplace.errors import WeldplaceError
 from weldplace.objective.modes import path_modes, seam_modes
+from weldplace.objective.part import PartProblem
 from weldplace.objective.workspace import map_problem
 from weldplace.plots.view3d import FACEPLATE, segment_mesh
 from weldplace.report.scene import (
@@ -37,10 +38,19 @@ from weldplace.robot.modes import HARMONICS, margin
 
 def frequency_margin(problem, P=None, q=None, configuration: str = ""):
     """Margin [%] of the nearest mode to a spindle harmonic per seam point (docs/model.md §11), or
-    None when the robot file has no inertias or the robot reaches no point."""
+    None when the robot file has no inertias or the robot reaches no point; of a part,
+    every seam's points one after another."""
 
     if not problem.robot.has_inertia:
         return None
+    if isinstance(problem, PartProblem):  # every seam's, one after another (NaN: unknown)
+        out = [frequency_margin(p, P) for p in problem.problems]
+        if all(m is None for m in out):
+            return None
+        return np.concatenate(
+            [np.full(p.n_points, np.nan) if m is None else m
+             for m, p in zip(out, problem.problems, strict=True)]
+        )  # fmt: skip
     try:
         sm = seam_modes(problem, P) if q is None else path_modes(problem, q, True, configuration)
     except WeldplaceError:
@@ -103,10 +113,10 @@ def scene_of(res) -> Scene:
     (``map.json``), or a map folder alone."""
     if not hasattr(res, "kind"):
         res = results.open(res)
-    refuse_part(res, "the 3D view")
     if isinstance(res, MapFolder):
         return map_scene(res)
     if isinstance(res, PositionerFolder):
+        refuse_part(res, "the 3D view of a positioner")
         scene = positioner_scene(res)
     else:
         P = res.placement

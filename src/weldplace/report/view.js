@@ -9,6 +9,7 @@
     var n = v.length / 3, x = new Array(n), y = new Array(n), z = new Array(n);
     for (var i = 0; i < n; i++) {
       var a = v[3 * i], b = v[3 * i + 1], c = v[3 * i + 2];
+      if (a === null) { x[i] = y[i] = z[i] = null; continue; }  // a gap between two seams
       x[i] = T[0] * a + T[1] * b + T[2] * c + T[9];
       y[i] = T[3] * a + T[4] * b + T[5] * c + T[10];
       z[i] = T[6] * a + T[7] * b + T[8] * c + T[11];
@@ -29,7 +30,21 @@
     var current = D.start, timer = null;
 
     function text(k) {
-      return D.seam ? gd.data[D.seam.trace].text[k] : "";
+      return D.seam ? gd.data[D.seam.trace].text[D.seam.index ? D.seam.index[k] : k] : "";
+    }
+
+    // the slider's label: the point, and on a part the seam it lies on (weld order)
+    function where(k) {
+      var all = String(k + 1) + " / " + String(D.n);
+      if (!D.seams) return all;
+      for (var s = D.seams.length - 1; s >= 0; s--) {
+        var e = D.seams[s];
+        if (k >= e.start) {
+          return "seam " + String(s + 1) + " (" + e.label + "): point " + String(k - e.start + 1) +
+            " / " + String(e.n) + " — " + all + " in weld order";
+        }
+      }
+      return all;
     }
 
     // traces of the arm and the point marker: hidden where the robot cannot reach
@@ -42,7 +57,7 @@
       k = Math.max(0, Math.min(D.n - 1, k));
       current = k;
       if (slider) slider.value = String(k);
-      if (label) label.textContent = String(k + 1) + " / " + String(D.n);
+      if (label) label.textContent = where(k);
       var F = D.frames[k];
       if (!F) {
         if (readout) readout.innerHTML = text(k) + "<br><b>the robot cannot reach this point: " +
