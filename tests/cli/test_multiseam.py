@@ -163,11 +163,10 @@ def test_bad_seam_tables(panel, tmp_path, table, message):
 
 
 def test_one_seam_commands_refuse_a_part(panel, optimum):
-    x = ("--placement", "1.6", "0", "0.2", "0", "0", "0")
-    res = run("modes", "--case", panel / "part.toml", *x)
+    res = run("landscape", "--case", panel / "part.toml", "--grid", 5)
     assert_clean_error(res, 2, as_json=False)
-    assert "modes takes one seam; this case has 3" in res.output
-    for command in (["view", optimum[1]], ["export", optimum[1], "--post", "kuka-krl"]):
+    assert "landscape takes one seam; this case has 3" in res.output
+    for command in (["export", optimum[1], "--post", "kuka-krl"],):
         res = run(*command)
         assert_clean_error(res, 2, as_json=False)
         assert "a run of a part of 3 seams" in res.output
@@ -183,3 +182,9 @@ def test_report_has_one_section_per_seam(optimum):
         assert f"Seam {k}: {label}{mark}</h2>" in page
         assert f"<b>S_P = {doc['seams'][k - 1]['S_P']:.2f}</b> over" in page
     assert page.count("the weakest seam</h2>") == 1
+    for k in (1, 2, 3):  # each seam's deviation; the 3D view of every seam embedded
+        assert f"<h3>Seam {k}: deviation under the welding wrench</h3>" in page
+    assert "<h2>Interactive cell view</h2>" in page
+    assert (
+        "A part of 3 seams: the slider walks them in weld order (1 front, 2 side, 3 back)" in page
+    )
