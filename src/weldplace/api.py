@@ -32,8 +32,13 @@ from weldplace.case.file import Case, check_case, read_case
 from weldplace.case.schema import SECTIONS
 from weldplace.cell.placement import Bounds, check_placement
 from weldplace.errors import InputError
-from weldplace.objective.compensate import CompensatedPath, compensate_placement
-from weldplace.objective.modes import SeamModes
+from weldplace.objective.compensate import (
+    CompensatedPath,
+    PartCompensation,
+    compensate_part,
+    compensate_placement,
+)
+from weldplace.objective.modes import SeamModes, part_modes
 from weldplace.objective.modes import seam_modes as _seam_modes
 from weldplace.objective.part import PartEvaluation, PartProblem
 from weldplace.objective.problem import Evaluation, Problem
@@ -227,8 +232,9 @@ def optimize_placement(
 
 def compensate(
     case: CaseLike | None, placement, max_iterations: int = MAX_ITERATIONS
-) -> CompensatedPath:
-    """The offline-compensated path of ``placement`` (6,), as ``weldplace compensate``.
+) -> CompensatedPath | PartCompensation:
+    """The offline-compensated path of ``placement`` (6,), as ``weldplace compensate``
+    (of a case of several seams: a `PartCompensation`, ``.paths`` one per seam).
 
     Returns a `CompensatedPath`: ``.summary()`` (compensation.json's residuals before and
     after, iterations, feasibility), ``.rows()`` (compensated_points.csv's rows),
@@ -241,27 +247,26 @@ def compensate(
         or not (1 <= max_iterations <= 1000)
     ):
         raise InputError(f"max_iterations: must be an integer in [1, 1000], got {max_iterations!r}")
-    return compensate_placement(_single(case, "compensate"), _one(placement), max_iterations)
+    p = problem(case)
+    if isinstance(p, PartProblem):  # every seam at the one placement (docs/multiseam.md)
+        return compensate_part(p, _one(placement), max_iterations)
+    return compensate_placement(p, _one(placement), max_iterations)
 
 
-def seam_modes(case: CaseLike | None, placement) -> SeamModes:
+def seam_modes(case: CaseLike | None, placement) -> SeamModes | tuple[SeamModes, ...]:
     """The lowest three natural frequencies at every seam point of ``placement`` (6,), as
     ``weldplace modes``.
 
     Returns a `SeamModes`: ``.f`` (n, 3) [Hz] (NaN where the robot cannot weld the point),
     ``.shapes`` (n, 6, 3), ``.s_mm`` arc length. Margins and safe spindle speeds:
     `weldplace.objective.modes.modes_doc(sm, rpm, margin_pct)`. Needs link inertias in the
-    robot file (`RobotFileError` otherwise; fsw-heavy's are estimates).
+    robot file (`RobotFileError` otherwise; fsw-heavy's are estimates). Of a case of
+    several seams: a tuple of one `SeamModes` per seam (docs/multiseam.md).
     """
-    return _seam_modes(_single(case, "seam_modes"), _one(placement))
-
-
-def _single(case, what: str) -> Problem:
-    """The `Problem` of a single-seam case; a part is refused (docs/multiseam.md)."""
     p = problem(case)
     if isinstance(p, PartProblem):
-        raise InputError(f"{what}: takes a case of one seam; this one has {p.n_seams}")
-    return p
+        return part_modes(p, _one(placement))
+    return _seam_modes(p, _one(placement))
 
 
 def _one(placement) -> np.ndarray:

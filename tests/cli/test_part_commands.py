@@ -3,6 +3,7 @@ part's one placement, each equal to the single-seam command on that seam alone."
 
 import csv
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -183,3 +184,18 @@ def test_other_commands_refuse_a_part_naming_those_that_take_one():
     line = assert_clean_error(res, 2, as_json=False)
     assert "pareto takes one seam; this case has 3" in line
     assert "compensate, modes take a whole part" in line
+
+
+def test_api_takes_a_part(part_comp, part_modes):
+    """The library face as the commands: a part's compensation and modes, seam by seam."""
+    import weldplace.api as wp
+
+    case = wp.load_case(CASE)
+    part = replace(case.problem, seams=tuple({**s, "spacing_mm": 40.0} for s in case.problem.seams))
+    cp = wp.compensate(part, [float(v) for v in X])
+    assert [p.summary()["residual_after_mm"] for p in cp.paths] == [
+        s["residual_after_mm"] for s in part_comp[0]["seams"]
+    ]
+    sm = wp.seam_modes(part, [float(v) for v in X])
+    f1 = [p["f_hz"][0] for p in part_modes[0]["points"]]
+    np.testing.assert_allclose(np.concatenate([m.f[:, 0] for m in sm]), f1, rtol=1e-12)
