@@ -107,3 +107,17 @@ def test_part_view_in_headless_chromium(browser, part_run, tmp_path):
     page.screenshot(path=str(tmp_path / "part_view.png"))
     assert errors == []
     page.close()
+
+
+def test_vibration_modes_of_a_part_run(part_run):
+    """``vibration --modes result.json`` of a part: the ranges over every seam, as
+    ``modes`` of the same case and placement gives them."""
+    out, doc = part_run
+    res = invoke("vibration", "--demo", "--modes", out / "result.json", "--json")
+    assert res.exit_code == 0, res.output
+    got = json.loads(res.stdout)["predicted_modes"]
+    res = invoke("modes", "--case", out / "case.toml", "--placement", *doc["placement"], "--json")
+    want = json.loads(res.stdout)
+    assert want["n_seams"] == 3
+    np.testing.assert_allclose(got["f_min_hz"], want["f_min_hz"], rtol=1e-12)
+    np.testing.assert_allclose(got["f_max_hz"], want["f_max_hz"], rtol=1e-12)

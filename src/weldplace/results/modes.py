@@ -1,9 +1,10 @@
 """The predicted natural frequencies of a placement read from a results file, for
 ``weldplace vibration --modes``: ``modes.json`` of ``weldplace modes --out`` (the
 frequency ranges it holds) or ``result.json`` of ``weldplace optimize --out`` (recomputed
-from its placement and case). Either way the file's robot and seam files must be those
-it was computed with (`results.common.check_inputs`, as the report checks), and the
-frequencies must be those of a robot (`FREQUENCY_RANGE_HZ`)."""
+from its placement and case; of a part, over every seam's points). Either way the file's
+robot and seam files must be those it was computed with (`results.common.check_inputs`,
+as the report checks), and the frequencies must be those of a robot
+(`FREQUENCY_RANGE_HZ`)."""
 
 from __future__ import annotations
 
@@ -13,7 +14,8 @@ import numpy as np
 
 from weldplace.errors import InputError, StudyError
 from weldplace.files import load_json
-from weldplace.objective.modes import seam_modes
+from weldplace.objective.modes import joined_modes, part_modes, seam_modes
+from weldplace.objective.part import PartProblem
 from weldplace.results.common import build_problem, check_inputs, finite, record_spec
 
 RESULT_FILE = "modes.json"
@@ -63,7 +65,11 @@ def predicted_modes(path) -> dict:
         except StudyError as exc:
             raise InputError(f"{path}: problem: missing or damaged ({exc})") from None
         problem = build_problem(path, spec, _RERUN)
-        sm = seam_modes(problem, np.asarray(P, dtype=float), where=f"{path}: placement")
+        x, where = np.asarray(P, dtype=float), f"{path}: placement"
+        if isinstance(problem, PartProblem):  # every seam's points (docs/multiseam.md)
+            sm = joined_modes(part_modes(problem, x, where=where))
+        else:
+            sm = seam_modes(problem, x, where=where)
         f_min, f_max = np.nanmin(sm.f, axis=0).tolist(), np.nanmax(sm.f, axis=0).tolist()
     _check_frequencies(path, f_min, f_max)
     return {"f_min_hz": f_min, "f_max_hz": f_max, "placement": P, "source": str(path)}
