@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from weldplace.cell.distance import point_box, segment_cylinder
+from weldplace.cell.distance import point_box, segment_box_apart, segment_cylinder
 from weldplace.cell.distance import segment_box as _segment_box
 from weldplace.objective.collision_reference import (
     box_signed_distance,
@@ -33,6 +33,23 @@ def test_segment_box_matches_sampling(spread):
         seen.append(ref)
     assert min(seen) < 0.0 or spread > 1.0  # penetrating cases are among them
     assert max(seen) > 0.0 or spread < 0.3
+
+
+def test_segment_box_apart_is_the_general_algorithm():
+    """The mesh check's box bound (`segment_box_apart`: outside candidates only, no
+    sorting, one square root) is `segment_box` to the bit where the segment is apart from
+    the box, and 0 where it meets it: on segments near the box (grazing edges and faces)
+    and far from it."""
+    rng = np.random.default_rng(7)
+    apart = 0
+    for spread in (0.5, 0.8, 3.0):
+        for _ in range(4000):
+            a, b = rng.uniform(-spread, spread, 3), rng.uniform(-spread, spread, 3)
+            full = segment_box(a, b, HALF)
+            lower = segment_box_apart(tuple(a), tuple(b - a), tuple(HALF))
+            apart += full > 0.0
+            assert lower == (full if full > 0.0 else 0.0), (a, b)
+    assert 3000 < apart < 12000  # both kinds among them
 
 
 def test_segment_box_special_cases():

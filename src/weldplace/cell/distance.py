@@ -32,6 +32,100 @@ def _box_at(a, d, t, h):
 
 
 @njit(cache=True, inline="always")
+def _meets(a, d, h):
+    """Whether the segment ``a + t d``, ``0 ≤ t ≤ 1``, meets the closed box of half sizes
+    ``h`` (slab clipping)."""
+    t0, t1 = 0.0, 1.0
+    for k in range(3):
+        if d[k] == 0.0:
+            if abs(a[k]) > h[k]:
+                return False
+        else:
+            u, v = (-h[k] - a[k]) / d[k], (h[k] - a[k]) / d[k]
+            if u > v:
+                u, v = v, u
+            t0, t1 = max(t0, u), min(t1, v)
+            if t0 > t1:
+                return False
+    return True
+
+
+@njit(cache=True, inline="always")
+def _o2(p, h):
+    o = max(abs(p) - h, 0.0)
+    return o * o
+
+
+@njit(cache=True, inline="always")
+def _out2(a, d, t, h):
+    """The squared distance of the point ``a + t d`` to the box, from outside (0 inside)."""
+    return (_o2(a[0] + t * d[0], h[0]) + _o2(a[1] + t * d[1], h[1])) + _o2(a[2] + t * d[2], h[2])
+
+
+@njit(cache=True, inline="always")
+def _slope(p, dk, h):
+    if p > h:
+        return (p - h) * dk
+    if p < -h:
+        return (p + h) * dk
+    return 0.0
+
+
+@njit(cache=True, inline="always")
+def _half_slope(a, d, t, h):
+    """Half the derivative in ``t`` of `_out2` (the same sign)."""
+    x, y, z = a[0] + t * d[0], a[1] + t * d[1], a[2] + t * d[2]
+    return (_slope(x, d[0], h[0]) + _slope(y, d[1], h[1])) + _slope(z, d[2], h[2])
+
+
+@njit(cache=True, inline="always")
+def _bracket(ak, dk, hk, lo, hi, a, d, h):
+    """``(lo, hi)`` narrowed by this axis's breakpoints (where ``a + t d`` crosses ±h):
+    the largest with a falling `_out2` so far, the smallest with a rising one."""
+    if dk != 0.0:
+        for v in (-hk, hk):
+            s = (v - ak) / dk
+            if 0.0 < s < 1.0:
+                if _half_slope(a, d, s, h) < 0.0:
+                    lo = max(lo, s)
+                else:
+                    hi = min(hi, s)
+    return lo, hi
+
+
+@njit(cache=True, inline="always")
+def segment_box_apart(a, d, h):
+    """`segment_box` of the segment ``a → a + d`` where it does not meet the box (the
+    kernel's common case); 0 where it does (then a lower bound only).
+
+    Outside the box the squared distance along the segment is convex and piecewise
+    quadratic between the breakpoints where a coordinate crosses ±h. Its minimum lies
+    between the last breakpoint where it falls and the first where it rises (found by the
+    sign of its slope there, no sorting), on one quadratic piece: at that piece's vertex
+    or an end. One square root at the end (monotone: the same number as the least of the
+    square roots). The same candidates and arithmetic as `segment_box_any`, which the
+    tests tie it to bit for bit."""
+    if _meets(a, d, h):
+        return 0.0
+    lo, hi = 0.0, 1.0
+    lo, hi = _bracket(a[0], d[0], h[0], lo, hi, a, d, h)
+    lo, hi = _bracket(a[1], d[1], h[1], lo, hi, a, d, h)
+    lo, hi = _bracket(a[2], d[2], h[2], lo, hi, a, d, h)
+    best = min(_out2(a, d, lo, h), _out2(a, d, hi, h))
+    tm = 0.5 * (lo + hi)
+    num, den = 0.0, 0.0
+    for k in range(3):
+        p = a[k] + tm * d[k]
+        if abs(p) > h[k]:  # outside this slab over the whole piece
+            s = 1.0 if p >= 0.0 else -1.0
+            num -= (s * a[k] - h[k]) * s * d[k]
+            den += d[k] * d[k]
+    if den > 0.0:
+        best = min(best, _out2(a, d, min(hi, max(lo, num / den)), h))
+    return math.sqrt(best)
+
+
+@njit(cache=True, inline="always")
 def segment_box(a, b, h, br):
     """Smallest signed distance [m] from the segment ``a → b`` to the box of half sizes
     ``h``, exactly (``a``, ``b``, ``h``: tuples of 3); ``br`` (≥ 11 values) is scratch.

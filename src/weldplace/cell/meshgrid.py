@@ -39,6 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
+from weldplace.cell.distance import segment_box_apart
 from weldplace.errors import InputError
 from weldplace.jitcache import njit
 
@@ -425,12 +426,14 @@ def segment_clearance(row, values, a, b, r, best):
     if math.sqrt(mx * mx + my * my + mz * mz) - row[ROW_SPHERE + 3] - 0.5 * L - r >= best:
         return best  # the bounding spheres clear by more than the best so far
     least = best + r  # on the distance of the axis
-    g = 0.0  # the segment's box against the mesh's: a lower bound of its distance
-    for k in range(3):
-        lo, hi = row[ROW_BOX + k], row[ROW_BOX + 3 + k]
-        d = max(min(a[k], b[k]) - hi, lo - max(a[k], b[k]), 0.0)
-        g += d * d
-    if g > 0.0 and (least <= 0.0 or g >= least * least):
+    # the segment's exact distance to the mesh's box (in the mesh's frame) bounds its
+    # distance to the mesh from below: apart by the least so far, no lookup at all
+    hx = 0.5 * (row[ROW_BOX + 3] - row[ROW_BOX])
+    hy = 0.5 * (row[ROW_BOX + 4] - row[ROW_BOX + 1])
+    hz = 0.5 * (row[ROW_BOX + 5] - row[ROW_BOX + 2])
+    ox, oy, oz = row[ROW_BOX] + hx, row[ROW_BOX + 1] + hy, row[ROW_BOX + 2] + hz
+    g = segment_box_apart((a[0] - ox, a[1] - oy, a[2] - oz), (ex, ey, ez), (hx, hy, hz))
+    if g > 0.0 and g >= least:
         return best
     step = row[ROW_STEP]
     inv = 1.0 / L if L > 0.0 else 0.0
@@ -583,4 +586,5 @@ def distances(grid: MeshGrid, points: np.ndarray) -> np.ndarray:
 def capsule_clearance(grid: MeshGrid, a, b, r: float, best: float = math.inf) -> float:
     """`segment_clearance` of the capsule ``a → b`` (3,), radius ``r`` [m] (mesh frame)."""
     rows, values, _ = pack_grids([(BASE, np.eye(4), grid, np.zeros((0, 3)))])
-    return segment_clearance(rows[0], values, tuple(map(float, a)), tuple(map(float, b)), r, best)
+    a, b = tuple(map(float, a)), tuple(map(float, b))
+    return segment_clearance(rows[0], values, a, b, r, best)

@@ -379,7 +379,7 @@ class Problem:
         f, ok = np.empty(len(P)), np.zeros(len(P), bool)
         block = max(1, CHUNK_BYTES // (self.seam.n * POINT_BYTES))
         for a in range(0, len(P), block):
-            ev = self.evaluate(P[a : a + block])
+            ev = self.evaluate(P[a : a + block], deflection=self.objective == DEVIATION)
             fb = ev.objective_fitness(self.objective)
             good = np.flatnonzero(ev.feasible)
             if good.size:
