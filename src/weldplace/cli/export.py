@@ -94,7 +94,8 @@ def export(
     """Write a robot program of FOLDER (a run, compensate or positioner folder): a joint
     move to an approach point above the start carrying the configuration, the plunge,
     a dwell, the weld along the seam at the feed rate, the retract ([process] of the
-    folder's case, or the options here).
+    folder's case, or the options here). Of a part (several seams) one program welds
+    them in order, each seam so, in its own configuration.
 
     Targets are the forward kinematics of the recorded joint angles, in the workpiece
     frame (KUKA BASE, ABB wobjdata, FANUC UFRAME) with the robot file's tool; a positioner
@@ -102,10 +103,8 @@ def export(
     Configuration data follow docs/export.md. Nothing is written when a check fails.
     """
     from weldplace import results
-    from weldplace.results.run import refuse_part
 
     res = results.open(folder)
-    refuse_part(res, "export")
     given = {}
     for attr in OVERRIDES:
         value = process[OPTION_FIELDS[attr].param_name]
@@ -134,7 +133,15 @@ def export(
         return
     for w in warnings:
         click.echo(f"warning: {w}", err=True)
-    click.echo(f"{post}: {len(path.q)} targets ({path.source['path']}, {path.configuration})")
+    if path.n_seams > 1:  # a part: its seams in weld order
+        click.echo(f"{post}: {len(path.q)} targets ({path.source['path']}, {path.n_seams} seams)")
+        for s in record["seams"]:
+            click.echo(
+                f"  {s['label']}: {s['points']} points, {s['configuration']}, targets "
+                f"{s['first_target'] + 1}-{s['last_target'] + 1}"
+            )
+    else:
+        click.echo(f"{post}: {len(path.q)} targets ({path.source['path']}, {path.configuration})")
     click.echo("written  " + ", ".join(doc["files"]))
 
 

@@ -38,7 +38,7 @@ ON_REQUEST = ("objective", "combine", "min_frequency_margin_pct", "spindle_rpm",
 #: the option that may be given more than once: each a seam of one part (docs/multiseam.md)
 MULTIPLE = ("seam",)
 #: the commands that take a case of several seams (the others refuse it in one line)
-PART_COMMANDS = ("optimize", "evaluate")
+PART_COMMANDS = ("optimize", "evaluate", "positioner")
 _SAME = object()
 
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 import sys
 import time
-from dataclasses import replace
 
 import click
 import numpy as np
@@ -17,13 +16,12 @@ from weldplace.cli.common import (
     emit_json,
 )
 from weldplace.cli.options import case_command, field_option
-from weldplace.objective.problem import AUTO
+from weldplace.objective.part import PartProblem
 from weldplace.positioner.model import DEFAULT_POSITIONER
 from weldplace.report.page import Figures
 from weldplace.report.positioner import write_figures
 from weldplace.results import positioner as files
 from weldplace.results.common import printed
-from weldplace.robot.ik import CONFIGURATIONS, DEFAULT_CONFIGURATION
 
 
 class _Stages:
@@ -117,48 +115,60 @@ def positioner(
     from weldplace.geometry import pose_xyzabc
     from weldplace.optimize import make
     from weldplace.positioner.model import load_positioner
-    from weldplace.positioner.static import static_baseline
-    from weldplace.positioner.weld import Linkage, check_grid_size, coordinated_weld, make_grid
+    from weldplace.positioner.part import part_weld, seam_weld
+    from weldplace.positioner.weld import check_grid_size, make_grid
 
     t0 = time.perf_counter()
     problem = spec.build()
     pos = load_positioner(positioner_spec)
     T_mount = pose_xyzabc(np.concatenate([mount[:3], np.radians(mount[3:])]))
-    check_grid_size(make_grid(pos, grid_step), problem.n_points, grid_step)
+    for p in getattr(problem, "problems", (problem,)):  # a part: each seam's grid
+        check_grid_size(make_grid(pos, grid_step), p.n_points, grid_step)
     if base is not None:
         _check_base(base, problem)
     stages = _Stages(sys.stderr.isatty() and not as_json)
     with compile_notice():
         problem.evaluate(problem.bounds.lo)
     static_budget = budget or make("multistart").default_budget
-    static = static_baseline(
-        problem,
-        pos,
-        T_mount,
-        base,
-        seed,
-        static_budget,
-        callback=lambda nfev, _best: stages("static baseline", nfev, static_budget),
-    )
-    weld_problem = problem
-    if problem.configuration == AUTO:  # the weld keeps the static baseline's configuration
-        kept = int(static.evaluation.configuration[0])
-        weld_problem = replace(
-            problem,
-            configuration=CONFIGURATIONS[kept] if static.feasible else DEFAULT_CONFIGURATION,
-        )
-    link = Linkage(weld_problem, pos, static.base, T_mount, feed_rate * 1e-3)
-    anchor = static.qp if static.feasible else None
+    static_progress = lambda nfev, _best: stages("static baseline", nfev, static_budget)  # noqa: E731
+    if isinstance(problem, PartProblem):
+        try:
+            pw = part_weld(
+                problem, pos, T_mount, base, seed, static_budget, feed_rate * 1e-3, grid_step,
+                static_progress, stages,
+            )  # fmt: skip
+        finally:
+            stages.close()
+        settings = {
+            **_settings(feed_rate, grid_step, base, mount),
+            "static_method": pw.seams[0].static.method,
+            "static_budget": static_budget,  # of each search: the base, then each seam's
+            "static_nfev": sum(sw.static.nfev for sw in pw.seams)
+            + (0 if pw.part_static is None else pw.part_static.nfev),
+            "static_settings": pw.seams[0].static.settings,
+            "max_step_deg": problem.problems[0].max_step_deg,
+        }
+        elapsed = time.perf_counter() - t0
+        doc = files.part_positioner_record(spec, pw, settings, seed, elapsed, out_dir)
+        if out_dir is not None:
+            files.write_part_positioner(out_dir, doc, pw)
+            _write_figures(out_dir)
+        if as_json:
+            emit_json(printed(doc, out_dir))
+            return
+        _print_part(doc, pos, base, problem, out_dir)
+        return
     try:
-        coord = coordinated_weld(link, grid_step, anchor, stages)
+        sw = seam_weld(
+            problem, pos, T_mount, base, seed, static_budget, feed_rate * 1e-3, grid_step,
+            static_progress, stages,
+        )  # fmt: skip
     finally:
         stages.close()
+    static, weld_problem, link, coord = sw.static, sw.weld_problem, sw.link, sw.coord
     elapsed = time.perf_counter() - t0
     settings = {
-        "feed_rate_mm_s": feed_rate,
-        "grid_step_deg": grid_step,
-        "base_given": base is not None,
-        "mount_xyzabc": list(mount),
+        **_settings(feed_rate, grid_step, base, mount),
         "static_method": static.method,
         "static_budget": static_budget,
         "static_nfev": static.nfev,
@@ -170,10 +180,7 @@ def positioner(
     )
     if out_dir is not None:
         files.write_positioner(out_dir, doc, link, coord, static)
-        written = files.read_positioner(out_dir)  # the folder as report and view read it
-        figures = Figures(out_dir / files.FIGURES_DIR)
-        write_figures(written, figures)
-        figures.write()
+        _write_figures(out_dir)
     if as_json:
         emit_json(printed(doc, out_dir))
         return
@@ -200,6 +207,85 @@ def positioner(
         f"{elapsed:.1f} s"
     )
     if doc.get("collision_checked_note"):  # issue #22: say when a check is off
+        click.echo(f"collision  not checked: {doc['collision_checked_note']}")
+    if out_dir is not None:
+        click.echo(
+            f"written    {out_dir / files.POINTS_FILE}, {files.RESULT_FILE}, {files.FIGURES_DIR}/"
+        )
+
+
+def _settings(feed_rate, grid_step, base, mount) -> dict:
+    """The record's ``settings`` the command's options give (the search's follow)."""
+    return {
+        "feed_rate_mm_s": feed_rate,
+        "grid_step_deg": grid_step,
+        "base_given": base is not None,
+        "mount_xyzabc": list(mount),
+    }
+
+
+def _write_figures(out_dir) -> None:
+    """The figures of the folder just written, as report and view read it."""
+    written = files.read_positioner(out_dir)
+    figures = Figures(out_dir / files.FIGURES_DIR)
+    write_figures(written, figures)
+    figures.write()
+
+
+def _table(st: dict, co: dict, gain: dict, indent: str = "") -> None:
+    """The static / coordinated / gain lines of one weld (a record's or a seam's)."""
+    click.echo(f"{indent}{'':12}{'S_P':>10}{'S_min':>10}")
+    if st["feasible"]:
+        held = st["q_p_deg"]
+        held = ", ".join(f"{v:.2f}°" for v in held) if not isinstance(held[0], list) else ""
+        tail = f"   axes held at {held}" if held else "   each seam's axes held"
+        click.echo(f"{indent}{'static':12}{st['S_P']:10.2f}{st['S_min']:10.4f}{tail}")
+    else:
+        click.echo(f"{indent}{'static':12}{'infeasible':>10}")
+    click.echo(f"{indent}{'coordinated':12}{co['S_P']:10.2f}{co['S_min']:10.4f}")
+    if gain["S_P"] is not None:
+        click.echo(f"{indent}{'gain':12}{gain['S_P']:9.1f}%{gain['S_min']:9.1f}%")
+
+
+def _print_part(doc: dict, pos, base, part, out_dir) -> None:
+    """The text of a part: the base, a block per seam in weld order, the moves between
+    seams and the part's sums."""
+    b = doc["base"]
+    how = " (given)"
+    if base is None:
+        ps = doc["part_static"]
+        how = " (searched: one held pose for all seams" + (
+            f", S_P {ps['S_P']:.2f})" if ps["feasible"] else ", infeasible)"
+        )
+    click.echo(
+        f"positioner {pos.name}, base x = {shown(b[0], 'm')} m, y = {shown(b[1], 'm')} m, "
+        f"z = {shown(b[2], 'm')} m, A = {shown(b[3], '°')}°{how}"
+    )
+    click.echo(
+        f"part       {doc['n_seams']} seams, {doc['n_points']} points, welded in order; "
+        "each seam's own static baseline and coordinated weld at this base"
+    )
+    moves = {t["to_seam"]: t for t in doc["transitions"]}
+    for k, s in enumerate(doc["seams"], start=1):
+        if k in moves:
+            t = moves[k]
+            a = ", ".join(f"{v:.2f}°" for v in t["qp_from_deg"])
+            z = ", ".join(f"{v:.2f}°" for v in t["qp_to_deg"])
+            click.echo(
+                f"between    seam {k - 1} → {k}: robot retracts, joint move to seam {k}'s "
+                f"approach; positioner ({a}) → ({z}), {t['duration_s']:.1f} s at full speed"
+            )
+        g = s["grid"]
+        click.echo(
+            f"seam {k}     {s['label']} ({s['seam']}): {s['n_points']} points, "
+            f"{s['configuration']}; grid {' × '.join(map(str, g['shape']))} states "
+            f"({g['distinct_states']} distinct)"
+        )
+        _table(s["static"], s["coordinated"], s["gain_pct"], "  ")
+    click.echo(f"part       {part.robot.name}; sums over the seams (S_min: the least):")
+    _table(doc["static"], doc["coordinated"], doc["gain_pct"], "  ")
+    click.echo(f"time       {doc['elapsed_s']:.1f} s")
+    if doc.get("collision_checked_note"):
         click.echo(f"collision  not checked: {doc['collision_checked_note']}")
     if out_dir is not None:
         click.echo(

@@ -14,12 +14,15 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+import numpy as np
+
 from weldplace.errors import ExportError
 from weldplace.export import abb, checks, fanuc, kuka
 from weldplace.export.path import Process, WeldPath, from_folder
 from weldplace.export.render import render
 from weldplace.files import dump_json, load_json
 from weldplace.io import write_text_atomic
+from weldplace.objective.part import PartProblem
 from weldplace.robot.model import load_robot
 from weldplace.version import __version__
 
@@ -65,7 +68,42 @@ def export_record(path: WeldPath, post: str, files: list[str], warnings: list[st
         "process": {k: getattr(path.process, k) for k in path.process.__dataclass_fields__},
         "warnings": warnings,
         "version": __version__,
+        **(part_record(path) if path.n_seams > 1 else {}),
     }
+
+
+def part_record(path: WeldPath) -> dict:
+    """A part's keys of ``export.json`` (docs/multiseam.md): ``seams``, per seam its label,
+    seam, points, configuration and first/last target (0-based, approach and retract), and
+    ``transitions``, per joint move between seams the joints [°] at its two ends and the
+    largest joint travel [°]."""
+    seams, moves = [], []
+    for k in range(1, path.n_seams + 1):
+        idx = path.seam_targets(k)
+        src = path.source["seams"][k - 1]
+        seams.append(
+            {
+                **src,
+                "configuration": path.seam_configuration(k),
+                "first_target": int(idx[0]),
+                "last_target": int(idx[-1]),
+            }
+        )
+        if k > 1:
+            a, b = int(idx[0]) - 1, int(idx[0])
+            travel = np.degrees(np.abs(path.q[b] - path.q[a]))
+            moves.append(
+                {
+                    "from_seam": k - 1,
+                    "to_seam": k,
+                    "from_target": a,
+                    "to_target": b,
+                    "q_from_deg": np.degrees(path.q[a]).tolist(),
+                    "q_to_deg": np.degrees(path.q[b]).tolist(),
+                    "largest_joint_travel_deg": float(travel.max()),
+                }
+            )
+    return {"n_seams": path.n_seams, "seams": seams, "transitions": moves}
 
 
 def build(
@@ -88,7 +126,8 @@ def build(
     mod = POSTS[post]
     spec = res.spec
     process = Process.of(spec) if process is None else process
-    path = from_folder(res, process, name or program_name(res.problem.seam.name), compensated)
+    seam = "part" if isinstance(res.problem, PartProblem) else res.problem.seam.name
+    path = from_folder(res, process, name or program_name(seam), compensated)
     margin = spec.joint_margin_deg if joint_margin_deg is None else joint_margin_deg
     limits = load_robot(spec.robot).qlim
     found = checks.findings(path, mod, limits, margin, wrist_margin_deg)

@@ -7,6 +7,11 @@ target (seam point), the joint and the value.
 * a joint within the joint margin of its limit (the robot file's limits);
 * a point near the wrist singularity (joint 5 within the wrist margin of 0° or ±180°);
 * configuration data that name more than one of the eight IK branches of a target.
+
+Of a part (several seams, docs/multiseam.md) the linear-move checks run within each seam
+(its plunge, weld and retract); the joint move from one seam's retract to the next seam's
+approach may change the configuration (each seam has its own), and the targets on both
+sides of it pass the per-target checks like every other.
 """
 
 from __future__ import annotations
@@ -25,9 +30,13 @@ WRIST_MARGIN_DEG = 1.0
 
 
 def target_name(path: WeldPath, i: int) -> str:
-    """``seam point 3``, ``the approach point``, ``the retract point``."""
+    """``seam point 3``, ``the approach point``, ``the retract point``; of a part (several
+    seams) ``seam 2 point 3``, ``the approach point of seam 2``."""
     p = int(path.point[i])
-    return f"seam point {p}" if p else f"the {path.motion[i]} point"
+    if path.n_seams < 2:
+        return f"seam point {p}" if p else f"the {path.motion[i]} point"
+    k = int(path.seam[i])
+    return f"seam {k} point {p}" if p else f"the {path.motion[i]} point of seam {k}"
 
 
 def findings(

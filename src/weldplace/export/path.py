@@ -10,6 +10,7 @@ file: they are the forward kinematics of the recorded joints in the program's ba
 
 from __future__ import annotations
 
+import csv
 import math
 from dataclasses import dataclass, field
 
@@ -19,6 +20,7 @@ from weldplace.cell.placement import placement_pose
 from weldplace.errors import ExportError
 from weldplace.export.arm import branch, branch_name
 from weldplace.geometry import inv_pose
+from weldplace.objective.part import PartProblem
 from weldplace.objective.report import point_failures
 from weldplace.positioner.kinematics import workpiece_poses
 from weldplace.results import compensate as comp_files
@@ -60,7 +62,9 @@ class Coordination:
 @dataclass(frozen=True)
 class WeldPath:
     """Every target of one program, in order: approach (a joint move), the plunge into
-    the first seam point, the weld along the seam, the retract.
+    the first seam point, the weld along the seam, the retract; for a part (docs/
+    multiseam.md) that block once per seam in weld order, the retract of one seam followed
+    by the joint move to the next seam's approach.
 
     Attributes
     ----------
@@ -78,6 +82,9 @@ class WeldPath:
     motion : per target, `APPROACH`, `PLUNGE`, `WELD` or `RETRACT`
     point : (m,) int
         The seam point (1-based) of a target; 0 for the approach and retract.
+    seam : (m,) int
+        The seam (1-based, weld order) a target belongs to (all 1 for one seam).
+    labels : per seam, its label (one entry for one seam)
     """
 
     name: str
@@ -91,6 +98,20 @@ class WeldPath:
     process: Process
     coordination: Coordination | None = None
     source: dict = field(default_factory=dict)
+    seam: np.ndarray | None = None
+    labels: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if self.seam is None:
+            object.__setattr__(self, "seam", np.ones(len(self.q), dtype=int))
+
+    @property
+    def n_seams(self) -> int:
+        return int(self.seam.max()) if len(self.seam) else 0
+
+    def seam_targets(self, k: int) -> np.ndarray:
+        """Indices of the targets of seam ``k`` (1-based), approach to retract."""
+        return np.flatnonzero(self.seam == k)
 
     @property
     def targets(self) -> np.ndarray:
@@ -104,9 +125,27 @@ class WeldPath:
             return None
         return self.process.feed_rate_mm_s if m == WELD else self.process.plunge_speed_mm_s
 
+    def seam_configuration(self, k: int) -> str:
+        """The IK branch of seam ``k`` (1-based) at its first seam point."""
+        return branch_name(int(branch(self.robot, self.q[self.seam_targets(k)[1]])))
+
     @property
     def configuration(self) -> str:
-        return branch_name(int(branch(self.robot, self.q[1])))
+        """The IK branch of the weld; of a part, each seam's, comma-separated."""
+        return ", ".join(self.seam_configuration(k) for k in range(1, self.n_seams + 1))
+
+    def last_weld(self, i: int) -> bool:
+        """Whether target ``i`` is the last seam point of its seam (the move into it ends
+        exactly there: its zone is ``fine``)."""
+        nxt = self.motion[i + 1] if i + 1 < len(self.motion) else None
+        return self.motion[i] in (PLUNGE, WELD) and nxt not in (PLUNGE, WELD)
+
+    def seam_note(self, i: int) -> str:
+        """``seam 2 of 3: side`` at the approach of each seam of a part; else empty."""
+        if self.n_seams < 2 or self.motion[i] != APPROACH:
+            return ""
+        k = int(self.seam[i])
+        return f"seam {k} of {self.n_seams}: {self.labels[k - 1]}"
 
 
 def _refuse(folder, what: str, hint: str = "") -> ExportError:
@@ -114,12 +153,26 @@ def _refuse(folder, what: str, hint: str = "") -> ExportError:
     return ExportError(f"{folder}: {what}", hint)
 
 
-def weld_joints(res, compensated: bool):
-    """``(q (n, 6) [rad], ext (n, k) [rad], frame (n, 4, 4), base_data, coordination, what)``
-    of a results folder (`weldplace.results.open`) along the seam, or an `ExportError`
-    saying why the folder has no feasible path to export."""
+@dataclass(frozen=True)
+class Segment:
+    """One seam's weld: joints ``q (n, 6)`` [rad], positioner axes ``ext (n, k)`` [rad] and
+    the program's base frame ``frame (n, 4, 4)`` at each of its points."""
+
+    q: np.ndarray
+    ext: np.ndarray
+    frame: np.ndarray
+    label: str
+    seam: str
+
+
+def weld_segments(res, compensated: bool):
+    """``(segments, base_data, coordination, what)`` of a results folder
+    (`weldplace.results.open`): one `Segment` per seam in weld order (one for a single
+    seam), or an `ExportError` saying why the folder has no feasible path to export."""
     problem = res.problem
-    n = problem.n_points
+    part = isinstance(problem, PartProblem)
+    problems = problem.problems if part else (problem,)
+    labels = problem.labels if part else (problem.seam.name,)
     if res.kind == "positioner":
         if compensated:
             raise _refuse(
@@ -136,7 +189,12 @@ def weld_joints(res, compensated: bool):
         co = Coordination(
             res.positioner.name, res.positioner.axis_names, res.positioner, res.T_base, res.mount
         )
-        return res.q, ext, frame, res.mount, co, "coordinated weld"
+        rows = _split(np.arange(len(res.q)), problems)
+        segs = [
+            Segment(res.q[r], ext[r], frame[r], lab, p.seam.name)
+            for r, lab, p in zip(rows, labels, problems, strict=True)
+        ]
+        return segs, res.mount, co, "coordinated weld"
     if res.kind not in ("run", "compensate"):
         raise _refuse(
             res.folder,
@@ -145,34 +203,96 @@ def weld_joints(res, compensated: bool):
         )
     P = np.array(res.placement, dtype=float)
     T_w = placement_pose(P)
-    frame = np.broadcast_to(T_w, (n, 4, 4)).copy()
-    none = np.zeros((n, 0))
     if compensated:
-        doc = comp_files.load_compensation(res.folder)
-        if doc is None:
-            raise _refuse(
-                res.folder,
-                f"--compensated: the folder has no compensated path ({comp_files.POINTS_FILE})",
-                "run weldplace optimize --compensate or weldplace compensate",
-            )
-        if not doc["feasible"]:
-            fails = doc.get("failures") or []
-            first = fails[0].get("text", "") if fails and isinstance(fails[0], dict) else ""
-            raise _refuse(
-                res.folder,
-                "the compensated path is not feasible"
-                + (f": point {fails[0].get('point')}: {first}" if first else ""),
-            )
-        comp_files.compensated_points(res.folder, doc, n)  # cross-checked against the record
-        shown = comp_files.read_columns(res.folder / comp_files.POINTS_FILE, Q_COLUMNS, n)
-        q = model_angles(problem.robot, np.radians(shown))
-        return q, none, frame, T_w, None, "compensated commanded path"
+        qs = _compensated_joints(res, problems, part)
+        what = "compensated commanded path"
+    else:
+        qs = [_nominal_joints(res, p, P, k if part else None) for k, p in enumerate(problems, 1)]
+        if res.kind == "run" and not res.record["feasible"]:
+            raise _refuse(res.folder, "the placement has no feasible path to export")
+        what = "nominal path"
+    segs = [
+        Segment(
+            q, np.zeros((len(q), 0)), np.broadcast_to(T_w, (len(q), 4, 4)).copy(), lab, p.seam.name
+        )
+        for q, lab, p in zip(qs, labels, problems, strict=True)
+    ]
+    return segs, T_w, None, what
+
+
+def _columns(path) -> list[str]:
+    """The header of a CSV file (empty where it cannot be read: the reader then says why)."""
+    try:
+        with open(path, newline="", encoding="utf-8") as fh:
+            return next(csv.reader(fh), [])
+    except (OSError, UnicodeDecodeError, csv.Error):
+        return []
+
+
+def _split(rows: np.ndarray, problems) -> list[np.ndarray]:
+    """``rows`` cut into consecutive pieces of each problem's point count."""
+    ends = np.cumsum([p.n_points for p in problems])
+    return np.split(rows, ends[:-1])
+
+
+def _nominal_joints(res, problem, P: np.ndarray, k: int | None) -> np.ndarray:
+    """The joints of ``problem``'s seam at placement ``P``, or the refusal naming the first
+    failing point (and, of a part, seam ``k``)."""
     ev = problem.evaluate(P[None])
     fails = [f for f in point_failures(problem, P, ev) if f is not None]
-    if fails or (res.kind == "run" and not res.record["feasible"]):
-        why = f": point {fails[0]['point']}: {fails[0]['text']}" if fails else ""
+    if fails:
+        where = f"seam {k}, " if k is not None else ""
+        why = f": {where}point {fails[0]['point']}: {fails[0]['text']}"
         raise _refuse(res.folder, f"the placement has no feasible path to export{why}")
-    return ev.q[0], none, frame, T_w, None, "nominal path"
+    return ev.q[0]
+
+
+def _compensated_joints(res, problems, part: bool) -> list[np.ndarray]:
+    """Per seam the commanded joints of ``compensated_points.csv`` (a part's: one row per
+    point of every seam, its ``seam`` column 1-based), or the refusal saying what is missing."""
+    total = sum(p.n_points for p in problems)
+    doc = comp_files.load_compensation(res.folder)
+    if doc is None:
+        per = " per seam" if part else ""
+        raise _refuse(
+            res.folder,
+            f"--compensated: the folder has no compensated path{per} ({comp_files.POINTS_FILE})",
+            "run weldplace optimize --compensate or weldplace compensate",
+        )
+    if not doc["feasible"]:
+        fails = doc.get("failures") or []
+        first = fails[0].get("text", "") if fails and isinstance(fails[0], dict) else ""
+        raise _refuse(
+            res.folder,
+            "the compensated path is not feasible"
+            + (f": point {fails[0].get('point')}: {first}" if first else ""),
+        )
+    points = res.folder / comp_files.POINTS_FILE
+    if part and "seam" not in _columns(points):
+        raise _refuse(
+            res.folder,
+            f"--compensated: {comp_files.POINTS_FILE} holds one seam's path, not one per seam "
+            f"of this part of {len(problems)} seams",
+            "compensate the part's placement into the folder (every seam)",
+        )
+    comp_files.compensated_points(res.folder, doc, total)  # cross-checked against the record
+    shown = comp_files.read_columns(points, Q_COLUMNS, total)
+    q = model_angles(problems[0].robot, np.radians(shown))
+    if not part:
+        return [q]
+    seam = comp_files.read_columns(points, ("seam",), total)[:, 0]
+    out = []
+    for k, p in enumerate(problems, start=1):
+        rows = np.flatnonzero(seam == k)
+        if len(rows) != p.n_points or (len(rows) and np.any(np.diff(rows) != 1)):
+            raise _refuse(
+                res.folder,
+                f"--compensated: {comp_files.POINTS_FILE}: seam {k} has {len(rows)} "
+                f"rows (not one block) for its {p.n_points} points",
+                "rerun the compensation into the folder",
+            )
+        out.append(q[rows])
+    return out
 
 
 def _lifted(robot: Robot, T: np.ndarray, k: int, near: np.ndarray, what: str) -> np.ndarray:
@@ -208,14 +328,53 @@ def _lift(T: np.ndarray, mm: float) -> np.ndarray:
 
 def from_folder(res, process: Process, name: str, compensated: bool = False) -> WeldPath:
     """The `WeldPath` of results folder ``res`` (`weldplace.results.open`): approach,
-    plunge, weld, retract, with the ``process`` distances and speeds."""
-    q, ext, frame, base_data, coord, what = weld_joints(res, compensated)
+    plunge, weld, retract, with the ``process`` distances and speeds; of a part, that
+    block per seam in weld order (the retract to the retract height, then the joint move
+    to the next seam's approach, in that seam's configuration)."""
+    segs, base_data, coord, what = weld_segments(res, compensated)
     robot = res.problem.robot
+    part = len(segs) > 1
+    blocks = [
+        _seam_block(res, robot, s, process, k if part else None) for k, s in enumerate(segs, 1)
+    ]
+    n = [len(s.q) for s in segs]
+    source = {
+        "folder": str(res.folder),
+        "kind": res.kind,
+        "path": what,
+        "seam": f"part of {len(segs)} seams" if part else segs[0].seam,
+        "robot": robot.name,
+        "points": sum(n),
+    }
+    if part:
+        source["seams"] = [{"label": s.label, "seam": s.seam, "points": len(s.q)} for s in segs]
+    return WeldPath(
+        name=name,
+        robot=robot,
+        q=np.vstack([b["q"] for b in blocks]),
+        ext=np.vstack([b["ext"] for b in blocks]),
+        frame=np.concatenate([b["frame"] for b in blocks]),
+        base_data=np.asarray(base_data, dtype=float),
+        motion=tuple(m for b in blocks for m in b["motion"]),
+        point=np.concatenate([b["point"] for b in blocks]),
+        process=process,
+        coordination=coord,
+        source=source,
+        seam=np.concatenate([np.full(len(b["q"]), k) for k, b in enumerate(blocks, 1)]),
+        labels=tuple(s.label for s in segs),
+    )
+
+
+def _seam_block(res, robot: Robot, seg: Segment, process: Process, k: int | None) -> dict:
+    """One seam's targets: approach (joint move), plunge, weld, retract; ``k`` the seam's
+    number in a part (None: the only seam), named in a refusal."""
+    q, ext, frame = seg.q, seg.ext, seg.frame
+    of = "" if k is None else f" of seam {k}"
     k0, k1 = int(branch(robot, q[0])), int(branch(robot, q[-1]))
     if k0 < 0 or k1 < 0:
         raise _refuse(
             res.folder,
-            f"the {'first' if k0 < 0 else 'last'} seam point is at a "
+            f"the {'first' if k0 < 0 else 'last'} seam point{of} is at a "
             "singular pose: its configuration is undefined",
         )
     fk = robot.fkine(q[[0, -1]])
@@ -227,38 +386,25 @@ def from_folder(res, process: Process, name: str, compensated: bool = False) -> 
             _lift(fk[0], up_a),
             k0,
             q[0],
-            f"{APPROACH} point ({up_a:g} mm above seam point 1 along the tool axis)",
+            f"{APPROACH} point{of} ({up_a:g} mm above seam point 1 along the tool axis)",
         )
         qr = _lifted(
             robot,
             _lift(fk[1], up_r),
             k1,
             q[-1],
-            f"{RETRACT} point ({up_r:g} mm above seam point {len(q)})",
+            f"{RETRACT} point{of} ({up_r:g} mm above seam point {len(q)})",
         )
     except ExportError as exc:
         raise ExportError(f"{res.folder}: {exc}", exc.hint) from None
     n = len(q)
-    return WeldPath(
-        name=name,
-        robot=robot,
-        q=np.vstack([qa, q, qr]),
-        ext=np.vstack([ext[:1], ext, ext[-1:]]),
-        frame=np.concatenate([frame[:1], frame, frame[-1:]]),
-        base_data=np.asarray(base_data, dtype=float),
-        motion=(APPROACH, PLUNGE, *([WELD] * (n - 1)), RETRACT),
-        point=np.array([0, *range(1, n + 1), 0]),
-        process=process,
-        coordination=coord,
-        source={
-            "folder": str(res.folder),
-            "kind": res.kind,
-            "path": what,
-            "seam": res.problem.seam.name,
-            "robot": robot.name,
-            "points": n,
-        },
-    )
+    return {
+        "q": np.vstack([qa, q, qr]),
+        "ext": np.vstack([ext[:1], ext, ext[-1:]]),
+        "frame": np.concatenate([frame[:1], frame, frame[-1:]]),
+        "motion": (APPROACH, PLUNGE, *([WELD] * (n - 1)), RETRACT),
+        "point": np.array([0, *range(1, n + 1), 0]),
+    }
 
 
 def degrees(x) -> float:

@@ -63,8 +63,20 @@ def header(path: WeldPath, post: str, folder: bool = True) -> list[str]:
     lines = [
         f"weldplace {__version__}, post {post}: the {s['path']} of {s['kind']} folder"
         + (f" {s['folder']}" if folder else ""),
-        f"seam {s['seam']} ({s['points']} points), robot {s['robot']}, configuration "
-        f"{path.configuration}",
+    ]
+    if path.n_seams < 2:
+        lines.append(
+            f"seam {s['seam']} ({s['points']} points), robot {s['robot']}, configuration "
+            f"{path.configuration}"
+        )
+    else:  # a part: its seams in weld order, each with its own configuration
+        lines.append(f"{s['seam']} in weld order ({s['points']} points), robot {s['robot']}")
+        lines += [
+            f"seam {k}: {r['label']} ({r['seam']}, {r['points']} points), configuration "
+            f"{path.seam_configuration(k)}"
+            for k, r in enumerate(s["seams"], start=1)
+        ]
+    lines += [
         f"joint angles: {joints}",
         f"tool (in the flange = the model's frame 6): {_pose_text(robot.tool)}",
     ]
@@ -110,6 +122,12 @@ def render(path: WeldPath, post, templates: Path | None = None) -> dict[str, str
         **NUMBERS,
         **post.context(path),
     }
+    for i, p in enumerate(base["points"]):  # what every post's targets share
+        p |= {
+            "seam": int(path.seam[i]),
+            "seam_note": path.seam_note(i),
+            "last_weld": path.last_weld(i),
+        }
     if post.NAME == "fanuc-tp":  # TP comments are short: one fact a line
         short = header(path, post.NAME, folder=False)
         base["header"] = [w for line in short for w in _wrap(line, 29)]

@@ -32,7 +32,7 @@ class Static:
     base: tuple[float, float, float, float]  #: [m, m, m, °]
     qp: np.ndarray  #: (k,) held axes [rad]
     placement: np.ndarray  #: (6,) the workpiece placement [m, °]
-    evaluation: Evaluation  #: of the placement (batch of one)
+    evaluation: Evaluation  #: of the placement (batch of one; a part's `PartEvaluation`)
     nfev: int
     elapsed_s: float
     method: str
@@ -48,7 +48,11 @@ class Static:
 
     @property
     def S_min(self) -> float | None:
-        return float(np.min(self.evaluation.S[0])) if self.feasible else None
+        """The least S along the weld (of a part: over every seam's points)."""
+        if not self.feasible:
+            return None
+        seams = getattr(self.evaluation, "seams", (self.evaluation,))  # a part's, or one
+        return float(min(np.min(e.S[0]) for e in seams))
 
 
 def static_placements(pos: Positioner, mount: np.ndarray, X: np.ndarray) -> np.ndarray:
@@ -108,7 +112,8 @@ def static_baseline(
     settings: dict | None = None,
     callback=None,
 ) -> Static:
-    """Search the static baseline (module text); ``base`` None searches it too."""
+    """Search the static baseline (module text); ``base`` None searches it too. ``problem``
+    may be a `PartProblem` (every seam at one held pose: `positioner.part`)."""
     static = StaticProblem.of(problem, pos, mount, base)
     opt = make(method, settings)
     t0 = time.perf_counter()

@@ -46,15 +46,80 @@ def positioner_figures(res: PositionerFolder) -> list[tuple[str, str, object]]:
 
 def write_figures(res: PositionerFolder, img) -> list[str]:
     """Each figure through ``img(fig, caption, name)`` (`report.page.Figures`); return the
-    HTML of each under its caption."""
+    HTML of each under its caption. Of a part: every seam's, named ``seamK_…``."""
+    if res.n_seams > 1:
+        return [h for k in range(1, res.n_seams + 1) for h in _seam_figures(res, img, k)]
     return [
         f"<h3>{html.escape(cap)}</h3>{img(fig, cap, name)}"
         for name, cap, fig in positioner_figures(res)
     ]
 
 
+def _seam_img(img, k: int):
+    def seam_img(fig, alt, name):
+        return img(fig, f"seam {k}: {alt}", f"seam{k}_{name}")
+
+    return seam_img
+
+
+def _seam_figures(res: PositionerFolder, img, k: int) -> list[str]:
+    return write_figures(res.seam_folder(k), _seam_img(img, k))
+
+
+def _part_body(res: PositionerFolder, img) -> tuple[str, list[str]]:
+    """A part's page: the setup, the seams' sums, the moves between seams, then each seam
+    as the page of one seam (its figures ``seamK_…``)."""
+    doc = res.record
+    st, co, gain = doc["static"], doc["coordinated"], doc["gain_pct"]
+    ps = doc.get("part_static")
+    base = ", ".join(f"{v:.4g}" for v in doc["base"])
+    rows = [
+        ["every seam held still at its own axes", fmt(st["S_P"]), fmt(st["S_min"], ".4f")],
+        ["coordinated, seam by seam", fmt(co["S_P"]), fmt(co["S_min"], ".4f")],
+        ["gain [%]", fmt(gain["S_P"], ".1f"), fmt(gain["S_min"], ".1f")],
+    ]
+    if ps is not None:
+        rows.insert(0, ["one held pose for all seams (the base search)", fmt(ps["S_P"]),
+                        fmt(ps["S_min"], ".4f")])  # fmt: skip
+    moves = [
+        [f"{t['from_seam']} → {t['to_seam']}",
+         ", ".join(f"{v:.2f}" for v in t["qp_from_deg"]),
+         ", ".join(f"{v:.2f}" for v in t["qp_to_deg"]), fmt(t["duration_s"], ".1f")]
+        for t in doc["transitions"]
+    ]  # fmt: skip
+    body = [
+        "<h2>Part</h2>",
+        table(
+            ["", ""],
+            [
+                ["robot", res.problem.robot.name],
+                [
+                    "seams",
+                    ", ".join(f"{s['label']} ({s['n_points']} points)" for s in doc["seams"]),
+                ],
+                ["positioner", doc["positioner"]],
+                ["base x, y, z [m], A [°]", base + (" (given)" if ps is None else " (searched)")],
+            ],
+        ),
+        "<h2>Sums over the seams</h2>",
+        table(["", "S_P", "S_min"], rows),
+        "<h2>Between seams</h2><p>The robot retracts and moves (joint move) to the next "
+        "seam's approach while the positioner turns (at its maximum speeds; not checked "
+        "for collisions).</p>",
+        table(["seams", "axes from [°]", "axes to [°]", "time [s]"], moves),
+    ]
+    for k in range(1, res.n_seams + 1):
+        title, sections = positioner_body(res.seam_folder(k), _seam_img(img, k))
+        label = doc["seams"][k - 1]["label"]
+        body += [f"<h2>Seam {k}: {html.escape(label)}</h2>", *sections[1:]]
+    title = f"Positioner linkage: a part of {res.n_seams} seams on {doc['positioner']}"
+    return title, body
+
+
 def positioner_body(res: PositionerFolder, img) -> tuple[str, list[str]]:
-    """The title and page sections of a positioner folder."""
+    """The title and page sections of a positioner folder (of a part: `_part_body`)."""
+    if res.n_seams > 1:
+        return _part_body(res, img)
     doc, problem = res.record, res.problem
     st, co, gain = doc["static"], doc["coordinated"], doc["gain_pct"]
     rows = [
