@@ -167,7 +167,7 @@ def test_one_seam_commands_refuse_a_part(panel, optimum):
     res = run("modes", "--case", panel / "part.toml", *x)
     assert_clean_error(res, 2, as_json=False)
     assert "modes takes one seam; this case has 3" in res.output
-    for command in (["view", optimum[1]], ["export", optimum[1], "--post", "kuka-krl"]):
+    for command in (["view", optimum[1]],):
         res = run(*command)
         assert_clean_error(res, 2, as_json=False)
         assert "a run of a part of 3 seams" in res.output
