@@ -111,6 +111,9 @@ def positioner(
     placement (one configuration, joints continuous with no step over 30°, limits, floor
     and keep-out) and the positioner its limits and speeds. Global dynamic programme over
     a grid of positioner states, then refined to 0.01°.
+
+    A case of several seams is welded on one base (--base, or searched for the part), the
+    seams in order, each by the above at that base (docs/positioner.md §Parts).
     """
     from weldplace.geometry import pose_xyzabc
     from weldplace.optimize import make
