@@ -159,3 +159,24 @@ def test_report_and_program_of_the_part(part, tmp_path):
         qp = [[float(r["qp1_deg"]), float(r["qp2_deg"])] for r in table if r["seam"] == str(k)]
         want += [qp[0], *qp, qp[-1]]
     np.testing.assert_allclose([t.ext[:2] for t in prog.targets], want, atol=1e-5)
+
+
+def test_a_searched_base_holds_every_seam_at_one_pose(tmp_path):
+    """Without --base the part's static search finds it: one held pose for both seams,
+    whose Σ S_P is what evaluate gives for the part at that pose's placement."""
+    seams = [a for s in SEAMS for a in ("--seam", s)]
+    res = run(*seams, *SMALL, "--json")
+    assert res.exit_code == 0, res.output
+    doc = json.loads(res.stdout)
+    ps = doc["part_static"]
+    assert ps["feasible"] and ps["combine"] == "sum" and ps["value"] == pytest.approx(ps["S_P"])
+    assert doc["settings"]["base_given"] is False
+    ev = CliRunner().invoke(
+        cli, ["evaluate", *map(str, seams), "--spacing", "100", "--placement",
+              *map(repr, ps["placement"]), "--json"],
+    )  # fmt: skip
+    assert ev.exit_code == 0, ev.output
+    part = json.loads(ev.stdout)
+    assert part["feasible"] and part["S_P_sum"] == pytest.approx(ps["S_P"], rel=1e-9)
+    for s in doc["seams"]:  # each seam then searched at that base: never worse held still
+        assert s["static"]["S_P"] is not None and s["coordinated"]["S_P"] >= s["static"]["S_P"]

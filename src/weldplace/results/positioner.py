@@ -130,6 +130,18 @@ def _static_summary(static) -> dict | None:
     }
 
 
+def _part_static(pw) -> dict | None:
+    """The base search of a part (one held pose for every seam): `_static_summary` with
+    ``S_P`` the seams' Σ S_P, and ``combine`` and ``value`` (what the search maximised:
+    Σ S_P, or the weakest seam's mean S)."""
+    out = _static_summary(pw.part_static)
+    if out is not None:
+        ev = pw.part_static.evaluation
+        out |= {"combine": pw.part.combine, "value": out["S_P"]}
+        out["S_P"] = float(ev.S_P_sum[0]) if out["feasible"] else None
+    return out
+
+
 def part_positioner_record(
     spec: ProblemSpec,
     pw,
@@ -203,7 +215,7 @@ def part_positioner_record(
         "n_seams": part.n_seams,
         "seams": seams,
         "transitions": [t.record() for t in pw.transitions],
-        "part_static": _static_summary(pw.part_static),
+        "part_static": _part_static(pw),
         **part.collision_record(),
         "elapsed_s": elapsed_s,
         "points_file": None if out is None else str(Path(out) / POINTS_FILE),
