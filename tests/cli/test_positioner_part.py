@@ -81,6 +81,11 @@ def test_each_seam_is_the_single_seam_run_on_it(part):
         mine = doc["seams"][k - 1]
         for key in ("static", "coordinated", "gain_pct", "grid"):
             for field, v in single[key].items():
+                if field == "q_p_deg_range":  # the same path, up to whole turns of an axis
+                    turns = (np.array(mine[key][field]) - np.array(v)) / 360.0
+                    np.testing.assert_allclose(turns, np.round(turns), atol=1e-9)
+                    np.testing.assert_allclose(turns[:, 0], turns[:, 1], atol=1e-9)
+                    continue
                 np.testing.assert_allclose(mine[key][field], v, rtol=1e-12, err_msg=(k, key))
         assert mine["configuration"] == single["configuration"]
         assert mine["n_points"] == single["n_points"]
@@ -92,7 +97,7 @@ def test_each_seam_is_the_single_seam_run_on_it(part):
         assert sum(float(r["S_static"]) for r in ours) == pytest.approx(
             single["static"]["S_P"], rel=1e-8
         )
-        for j, (lo, hi) in enumerate(single["coordinated"]["q_p_deg_range"], start=1):
+        for j, (lo, hi) in enumerate(mine["coordinated"]["q_p_deg_range"], start=1):
             qp = [float(r[f"qp{j}_deg"]) for r in ours]
             assert min(qp) == pytest.approx(lo, abs=1e-6) and max(qp) == pytest.approx(hi, abs=1e-6)
 
@@ -114,6 +119,8 @@ def test_the_parts_sums_and_the_moves_between_seams(part):
     np.testing.assert_allclose(t["qp_from_deg"], last, atol=1e-6)
     np.testing.assert_allclose(t["qp_to_deg"], first, atol=1e-6)
     assert t["duration_s"] == pytest.approx(np.max(np.abs(first - last) / SPEEDS), rel=1e-6)
+    # of the copies of seam 2's path a whole turn apart, the one starting nearest seam 1's end
+    assert np.all(np.abs(first - last) <= 180.0 + 1e-9)
     assert {"seam1_positioner_axes", "seam2_S_static_vs_coordinated"} <= set(NamedFigures.names)
 
 

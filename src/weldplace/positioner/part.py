@@ -9,13 +9,16 @@ seam's approach while the positioner turns from the last state of one seam to th
 of the next (`Transition`: its duration at the axes' maximum speeds).
 
 Not a joint optimisation across seams: each seam's axes are chosen for that seam alone
-(so each seam's result is the single-seam command's with that base), and the transition
-does not enter the objective. Where the base is not given it is searched once for the part
-(`static_baseline` on the `PartProblem`: one held pose of the positioner for every seam).
+(so each seam's result is the single-seam command's with that base, up to whole turns of
+an axis: of the copies a turn apart, the one that starts nearest the previous seam's end,
+`nearest_start`), and the transition does not enter the objective. Where the base is not
+given it is searched once for the part (`static_baseline` on the `PartProblem`: one held
+pose of the positioner for every seam).
 """
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -24,7 +27,7 @@ from weldplace.objective.part import PartProblem
 from weldplace.objective.problem import AUTO, Problem
 from weldplace.positioner.model import Positioner
 from weldplace.positioner.static import Static, static_baseline
-from weldplace.positioner.weld import Coordinated, Linkage, coordinated_weld
+from weldplace.positioner.weld import SPEED_TOL, Coordinated, Linkage, coordinated_weld
 from weldplace.robot.ik import CONFIGURATIONS, DEFAULT_CONFIGURATION
 
 
@@ -137,4 +140,26 @@ def part_weld(
         seam_weld(p, pos, mount, base, seed, budget, feed_rate, grid_step, callback, progress)
         for p in part.problems
     ]
+    for prev, sw in itertools.pairwise(seams):
+        sw.coord.qp = nearest_start(sw.coord.qp, prev.coord.qp[-1], pos)
     return PartWeld(part, tuple(float(v) for v in base), seams, part_static)
+
+
+def nearest_start(qp: np.ndarray, after: np.ndarray, pos: Positioner) -> np.ndarray:
+    """The path ``qp (n, k)`` [rad] with each axis shifted by the whole turns (the same
+    poses, the same S) that bring its first state nearest ``after (k,)``, the previous
+    seam's last, with the whole path inside the axis's limits: the shortest move between
+    seams."""
+    qp = qp.copy()
+    lo, hi = pos.limits[:, 0], pos.limits[:, 1]
+    for j in range(qp.shape[1]):
+        best = None
+        for m in range(-2, 3):
+            shifted = qp[:, j] + 2.0 * np.pi * m
+            if shifted.min() < lo[j] - SPEED_TOL or shifted.max() > hi[j] + SPEED_TOL:
+                continue
+            gap = abs(shifted[0] - after[j])
+            if best is None or gap < best[0] - 1e-12:
+                best = (gap, shifted)
+        qp[:, j] = best[1]
+    return qp
