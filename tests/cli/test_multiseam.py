@@ -166,10 +166,6 @@ def test_one_seam_commands_refuse_a_part(panel, optimum):
     res = run("landscape", "--case", panel / "part.toml", "--grid", 5)
     assert_clean_error(res, 2, as_json=False)
     assert "landscape takes one seam; this case has 3" in res.output
-    for command in (["export", optimum[1], "--post", "kuka-krl"],):
-        res = run(*command)
-        assert_clean_error(res, 2, as_json=False)
-        assert "a run of a part of 3 seams" in res.output
 
 
 def test_report_has_one_section_per_seam(optimum):

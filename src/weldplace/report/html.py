@@ -460,6 +460,10 @@ PAGES = {
 }
 
 
+#: in place of the 3D view on the report of a part's positioner folder
+PART_POSITIONER_VIEW = "The 3D view of a part on a positioner is not drawn in this version."
+
+
 def build_report(folder: str | Path) -> Path:
     """Write ``folder/report.html`` (and each figure as PNG and SVG in ``folder/figures``)
     for a results folder (`results.KINDS`); return the report's path. Everything is read
@@ -468,9 +472,12 @@ def build_report(folder: str | Path) -> Path:
     res = results.open(folder)
     out = folder / REPORT_FILE
     check_targets([out, folder / FIGURES_DIR], dirs=(folder / FIGURES_DIR,))
-    scene = scene_of(res)
-    scene.triads += program_triads(folder)
-    view = "<h2>Interactive cell view</h2>" + view_html(scene)
+    if res.kind == "positioner" and getattr(res, "n_seams", 1) > 1:
+        view = f'<p class="note">{PART_POSITIONER_VIEW}</p>'
+    else:
+        scene = scene_of(res)
+        scene.triads += program_triads(folder)
+        view = "<h2>Interactive cell view</h2>" + view_html(scene)
     img = Figures(folder / FIGURES_DIR)
     title, body = PAGES[res.kind](res, img)
     body = [*body, *programs_section(folder)]
