@@ -149,3 +149,34 @@ def test_bad_meshes(tmp_path):
     assert load_mesh(tmp_path / "box.stl", 1e-3).extents == pytest.approx([1e-3] * 3)
     with pytest.raises(InputError, match="exceeds"):
         mesh_grid(closed, 1e-4)
+
+
+def test_boxes_apart_only_where_no_point_of_one_box_is_in_the_other(part, grid):
+    """The fixture-against-mesh skip (`meshgrid._boxes_apart`, separating face normals):
+    where it says apart, no point of the fixture box lies in the mesh's bounding box (dense
+    samples, both posed at random); where the two share a centre it never does."""
+    rng = np.random.default_rng(11)
+    said_apart = 0
+    for _ in range(300):
+        pose = np.eye(4)
+        q = rng.normal(size=4)
+        pose[:3, :3] = trimesh.transformations.quaternion_matrix(q / np.linalg.norm(q))[:3, :3]
+        pose[:3, 3] = rng.uniform(-0.3, 0.3, 3)
+        rows, _, _ = meshgrid.pack_grids([(BASE, pose, grid, np.zeros((0, 3)))])
+        row = rows[0]
+        q = rng.normal(size=4)
+        Rf = trimesh.transformations.quaternion_matrix(q / np.linalg.norm(q))[:3, :3]
+        half = tuple(rng.uniform(0.02, 0.2, 3))
+        g = tuple(rng.uniform(-0.5, 0.5, 3))
+        apart = meshgrid._boxes_apart(row, Rf, g, half)
+        lo, hi = row[meshgrid.ROW_BOX : meshgrid.ROW_BOX + 3], row[meshgrid.ROW_BOX + 3 :][:3]
+        u = rng.uniform(-1.0, 1.0, (4000, 3)) * np.array(half)
+        pts = np.array(g) + u @ Rf.T  # points of the fixture box, base frame
+        local = (pts - pose[:3, 3]) @ pose[:3, :3]  # in the mesh's frame
+        inside = np.all((local >= lo) & (local <= hi), axis=1)
+        if apart:
+            said_apart += 1
+            assert not inside.any()
+        mc = tuple(pose[:3, :3] @ (0.5 * (lo + hi)) + pose[:3, 3])
+        assert not meshgrid._boxes_apart(row, Rf, mc, half)
+    assert 30 < said_apart < 290  # both verdicts among the cases

@@ -518,7 +518,12 @@ def mesh_intrusion(rows, values, vertices, Rf, tf, box, has_box, pts):
         qy = abs(Rf[0, 1] * dx + Rf[1, 1] * dy + Rf[2, 1] * dz - cy) - hy
         qz = abs(Rf[0, 2] * dx + Rf[1, 2] * dy + Rf[2, 2] * dz - cz) - hz
         out = math.sqrt(max(qx, 0.0) ** 2 + max(qy, 0.0) ** 2 + max(qz, 0.0) ** 2)
-        if not has_box or gap >= reach + row[ROW_SPHERE + 3] or out >= row[ROW_SPHERE + 3]:
+        if (
+            not has_box
+            or gap >= reach + row[ROW_SPHERE + 3]
+            or out >= row[ROW_SPHERE + 3]
+            or _boxes_apart(row, Rf, (gx, gy, gz), half)
+        ):  # no probe point in the fixture box, no point of its edges in the mesh's box
             total += worst
             continue
         first, count = int(row[ROW_VERTS]), int(row[ROW_VERTS + 1])
@@ -554,6 +559,37 @@ def mesh_intrusion(rows, values, vertices, Rf, tf, box, has_box, pts):
                     worst = max(worst, -grid_distance(row, values, px, py, pz))
         total += worst
     return total
+
+
+@njit(cache=True, inline="always")
+def _boxes_apart(row, Rf, g, half):
+    """Whether a `BASE` mesh's bounding box (its own frame) and the fixture box (centre
+    ``g`` and half sizes ``half``, tuples; axes the columns of ``Rf``) are apart, by more
+    than 1 µm along one of their six face normals (separating axes; a conservative test:
+    False where it cannot tell)."""
+    hm = (
+        0.5 * (row[ROW_BOX + 3] - row[ROW_BOX]),
+        0.5 * (row[ROW_BOX + 4] - row[ROW_BOX + 1]),
+        0.5 * (row[ROW_BOX + 5] - row[ROW_BOX + 2]),
+    )
+    mx, my, mz = to_base(
+        row, row[ROW_BOX] + hm[0], row[ROW_BOX + 1] + hm[1], row[ROW_BOX + 2] + hm[2]
+    )
+    d = (mx - g[0], my - g[1], mz - g[2])
+    for which in range(2):
+        for k in range(3):
+            if which == 0:  # a face normal of the fixture
+                u = (Rf[0, k], Rf[1, k], Rf[2, k])
+            else:  # of the mesh's box: column k of its rotation into the base frame
+                u = (row[ROW_R + k], row[ROW_R + 3 + k], row[ROW_R + 6 + k])
+            ra, rb = 0.0, 0.0
+            for j in range(3):
+                ra += half[j] * abs(u[0] * Rf[0, j] + u[1] * Rf[1, j] + u[2] * Rf[2, j])
+                mj = (row[ROW_R + j], row[ROW_R + 3 + j], row[ROW_R + 6 + j])
+                rb += hm[j] * abs(u[0] * mj[0] + u[1] * mj[1] + u[2] * mj[2])
+            if abs(u[0] * d[0] + u[1] * d[1] + u[2] * d[2]) > ra + rb + 1e-6:
+                return True
+    return False
 
 
 @njit(cache=True, inline="always")
