@@ -426,8 +426,15 @@ def segment_clearance(row, values, a, b, r, best):
     if math.sqrt(mx * mx + my * my + mz * mz) - row[ROW_SPHERE + 3] - 0.5 * L - r >= best:
         return best  # the bounding spheres clear by more than the best so far
     least = best + r  # on the distance of the axis
-    # the segment's exact distance to the mesh's box (in the mesh's frame) bounds its
-    # distance to the mesh from below: apart by the least so far, no lookup at all
+    g = 0.0  # the segment's box against the mesh's: a lower bound of its distance
+    for k in range(3):
+        lo, hi = row[ROW_BOX + k], row[ROW_BOX + 3 + k]
+        d = max(min(a[k], b[k]) - hi, lo - max(a[k], b[k]), 0.0)
+        g += d * d
+    if g > 0.0 and (least <= 0.0 or g >= least * least):
+        return best
+    # the segment's exact distance to the mesh's box (in the mesh's frame), a tighter lower
+    # bound of its distance to the mesh: apart by the least so far, no lookup at all
     hx = 0.5 * (row[ROW_BOX + 3] - row[ROW_BOX])
     hy = 0.5 * (row[ROW_BOX + 4] - row[ROW_BOX + 1])
     hz = 0.5 * (row[ROW_BOX + 5] - row[ROW_BOX + 2])
