@@ -1,6 +1,7 @@
 """Mesh obstacles (cell/meshes.py): the case file's [[cell.mesh]], and an STL box in the
 kernel against the same [[cell.box]]."""
 
+import json
 import math
 import re
 
@@ -14,6 +15,7 @@ from weldplace.cell.cell import Cell
 from weldplace.cell.meshes import MeshObstacle
 from weldplace.cell.obstacles import Box, obstacle_from_dict, obstacle_to_dict
 from weldplace.errors import WeldplaceError
+from weldplace.files import sha256_file
 from weldplace.objective.problem import Problem
 from weldplace.objective.report import point_failures
 from weldplace.robot.model import load_robot
@@ -193,3 +195,37 @@ def test_grid_spacing_and_its_refusal(tmp_path):
     with pytest.raises(WeldplaceError, match=r"mesh 'cabinet' \(.*cabinet\.stl\): .*exceeds") as e:
         fine.grid(0.46)
     assert "grid_mm" in e.value.hint
+
+
+def test_a_run_whose_mesh_changed_is_refused(tmp_path):
+    """The results record names each mesh file with its SHA-256 (`ProblemSpec.inputs`): a
+    command reading the folder refuses it in one line naming the file once the STL has
+    changed, and reads it again once it is back."""
+    from click.testing import CliRunner
+
+    from tests.helpers import assert_clean_error
+    from weldplace.cli.main import cli
+
+    def invoke(*args):
+        return CliRunner().invoke(cli, [str(a) for a in args])
+
+    stl = tmp_path / "cabinet.stl"
+    trimesh.creation.box((0.2, 0.2, 0.2)).export(stl)
+    (tmp_path / "case.toml").write_text(
+        '[cell]\n[[cell.mesh]]\nname = "cabinet"\nfile = "cabinet.stl"\nunit = "m"\n'
+        "xyz_mm = [-2000.0, -2000.0, 100.0]\ngrid_mm = 25.0\n"
+    )
+    run = tmp_path / "run"
+    res = invoke("optimize", "--case", tmp_path / "case.toml", "--spacing", "40",
+                 "--budget", "200", "--out", run, "--json")  # fmt: skip
+    assert res.exit_code == 0, res.output
+    rec = json.loads((run / "result.json").read_text())["inputs"]["mesh cabinet"]
+    assert rec == {"path": str(stl.resolve()), "sha256": sha256_file(stl)}
+    assert invoke("view", run, "--json").exit_code == 0
+    saved = stl.read_bytes()
+    trimesh.creation.box((0.2, 0.2, 0.3)).export(stl)
+    line = assert_clean_error(invoke("view", run, "--json"))
+    assert f"the mesh cabinet file {stl.resolve()} has changed since the result was" in line
+    stl.write_bytes(saved)
+    res = invoke("view", run, "--json")
+    assert res.exit_code == 0, res.output

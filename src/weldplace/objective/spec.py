@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from weldplace.cell.cell import Cell
+from weldplace.cell.meshes import MeshObstacle
 from weldplace.cell.obstacles import obstacle_from_dict, obstacle_to_dict
 from weldplace.cell.placement import PAPER_BOUNDS, Bounds
 from weldplace.errors import InputError
@@ -385,7 +386,8 @@ class _Spec:
 
     def inputs(self) -> dict:
         """The files this case reads, each as ``{"path", "sha256"}`` (built-ins:
-        ``{"builtin": name}``): what a study or run checks has not changed."""
+        ``{"builtin": name}``): robot, seam (``seam K`` for each of several) and each mesh
+        obstacle (``mesh NAME``): what a study or run checks has not changed."""
         out = {}
         for key, builtin in (("robot", BUILTIN_ROBOTS), ("seam", BUILTIN_SEAMS)):
             name = getattr(self, key)
@@ -399,6 +401,11 @@ class _Spec:
             if _is_file(s.get("seam")):
                 path = Path(s["seam"])
                 out[f"seam {k}"] = {"path": str(path.resolve()), "sha256": sha256_file(path)}
+        for o in self.obstacles:  # mesh obstacles: their files, by the mesh's (unique) name
+            if isinstance(o, MeshObstacle):
+                path = Path(o.file)
+                sha = sha256_file(path) if path.is_file() else None
+                out[f"mesh {o.name}"] = {"path": str(path.resolve()), "sha256": sha}
         return out
 
     def to_dict(self) -> dict:

@@ -44,8 +44,8 @@ def load_record(path: Path, keys, hint: str = HINT) -> dict:
 
 
 def check_inputs(path: Path, inputs, hint: str = HINT) -> None:
-    """Refuse a result whose robot or seam file is gone or changed since it was written
-    (``inputs``: `ProblemSpec.inputs`): its numbers would be another robot's."""
+    """Refuse a result whose robot, seam or mesh file is gone or changed since it was
+    written (``inputs``: `ProblemSpec.inputs`): its numbers would be another robot's."""
     if not isinstance(inputs, dict):
         return
     for what, rec in inputs.items():
