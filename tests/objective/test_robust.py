@@ -170,3 +170,36 @@ def test_evaluate_tolerance_in_json_and_text():
     text = CliRunner().invoke(cli, [*args, "--tolerance", "--samples", "40"])
     assert text.exit_code == 0 and "tolerance  ±2 mm, ±0.2°" in text.output
     assert "tolerance" not in json.loads(CliRunner().invoke(cli, [*args, "--json"]).stdout)
+
+
+def test_the_vertex_check_sees_base_meshes(tmp_path, monkeypatch):
+    """A clamp 1 mm beyond the fixture's end, as an STL in the base frame: the placement is
+    feasible at itself and without tolerance, and robust-infeasible under 2 mm (a vertex
+    moves the fixture 2 mm into it: 1 mm deep, the clamp's vertices in the box, exact), as
+    with the same clamp as a [[cell.box]]."""
+    import trimesh
+
+    from weldplace.cell.cell import Cell
+    from weldplace.cell.meshes import MeshObstacle
+    from weldplace.cell.obstacles import Box
+
+    monkeypatch.setenv("WELDPLACE_CACHE_DIR", str(tmp_path / "cache"))
+    P = np.array([1.6, 0.0, 0.3, 0.0, 0.0, 0.0])  # the fixture: x 1.15 … 2.05 m
+    size, centre = np.array([0.1, 0.2, 0.15]), (2.05 + 0.001 + 0.05, 0.0, 0.425)
+    trimesh.creation.box(size).export(tmp_path / "clamp.stl")
+    clamps = {
+        "mesh": MeshObstacle("clamp", str(tmp_path / "clamp.stl"), unit="m", grid_mm=10.0,
+                             xyz_mm=tuple(1e3 * np.array(centre))),
+        "box": Box("clamp", tuple(size), centre),
+    }  # fmt: skip
+    for kind, clamp in clamps.items():
+        bare = Problem(load_robot(), curved_panel(spacing=0.020), cell=Cell(obstacles=(clamp,)))
+        robust = Problem(load_robot(), curved_panel(spacing=0.020),
+                         cell=Cell(obstacles=(clamp,)), tolerance=(0.002, 0.0))  # fmt: skip
+        ev = bare.evaluate(P)
+        assert ev.feasible[0] and ev.cell_violation[0] == 0.0, kind
+        assert bare.robust_feasible(P)[0], kind
+        assert not robust.robust_feasible(P)[0], kind
+        assert robust.fitness(P)[0] > 0.0 > bare.fitness(P)[0], kind
+        v = vertex_cell_violation(robust.kernel_input, P[None], robust.tolerance)[0]
+        assert v == pytest.approx(0.001, abs=1e-9), kind  # 2 mm in x less the 1 mm gap

@@ -21,6 +21,7 @@ import numpy as np
 from numba import prange
 
 from weldplace.cell.keepout import cell_violation
+from weldplace.cell.meshgrid import mesh_intrusion
 from weldplace.cell.obstacles import obstacle_intrusions
 from weldplace.errors import InputError
 from weldplace.jitcache import njit
@@ -170,10 +171,11 @@ def _allowance(P, q, pts, h, alpha, a, d, offset, base):
 
 
 @njit(cache=True, parallel=True)
-def _vertex_cell(P, h, vertices, seam, box, has_box, radius, height, boxes, cyls):
+def _vertex_cell(P, h, vertices, seam, box, has_box, radius, height, boxes, cyls, meshes,
+                 mesh_values, mesh_vertices):  # fmt: skip
     """``(m,)`` the largest cell violation [m] (`cell.keepout.cell_violation` plus the
-    obstacles' intrusions, as the kernel sums them) over the vertices of each placement's
-    tolerance box."""
+    obstacles' intrusions and the base meshes' (`cell.meshgrid.mesh_intrusion`), as the
+    kernel sums them) over the vertices of each placement's tolerance box."""
     m, n, nv = P.shape[0], seam.shape[1], vertices.shape[0]
     out = np.zeros(m)
     deg = math.pi / 180.0
@@ -204,6 +206,8 @@ def _vertex_cell(P, h, vertices, seam, box, has_box, radius, height, boxes, cyls
             if intr.shape[0] > 0:
                 obstacle_intrusions(R, tw, box, has_box, pts, boxes, cyls, intr)
                 c += intr.sum()
+            if meshes.shape[0] > 0:  # seam points and fixture in base-frame meshes
+                c += mesh_intrusion(meshes, mesh_values, mesh_vertices, R, tw, box, has_box, pts)
             worst = max(worst, c)
         out[t] = worst
     return out
@@ -219,7 +223,7 @@ def vertex_cell_violation(inp, P, tolerance) -> np.ndarray:
         return np.zeros(len(P))
     return _vertex_cell(
         P, half_widths(tolerance), VERTICES, inp.seam, inp.box, inp.has_box, inp.radius,
-        inp.height, inp.boxes, inp.cyls,
+        inp.height, inp.boxes, inp.cyls, inp.meshes, inp.mesh_values, inp.mesh_vertices,
     )  # fmt: skip
 
 
