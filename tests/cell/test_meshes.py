@@ -229,3 +229,59 @@ def test_a_run_whose_mesh_changed_is_refused(tmp_path):
     stl.write_bytes(saved)
     res = invoke("view", run, "--json")
     assert res.exit_code == 0, res.output
+
+
+def test_workpiece_mesh_is_the_fixture_box_in_the_cell(tmp_path):
+    """A workpiece-frame STL box where the seam's fixture box is (and no fixture box) breaks
+    the floor, the keep-out and base boxes and cylinders as the fixture box does: the same
+    depths where they are exact (floor) or sampled on its edges, and the same cell verdict
+    on random placements wherever the fixture box grown and shrunk by the sampling's error
+    agree (`cell.meshcell`)."""
+    from weldplace.cell.obstacles import Cylinder
+    from weldplace.seams.seam import Seam
+    from weldplace.tolerances import CELL_TOL
+
+    robot, seam = load_robot("fsw-heavy"), curved_panel(spacing=0.05)
+    lo, hi = np.asarray(seam.fixture, dtype=float)
+    h = 0.02
+    trimesh.creation.box(hi - lo).export(tmp_path / "fixture.stl")
+    mesh = MeshObstacle("fixture", str(tmp_path / "fixture.stl"), frame="workpiece", unit="m",
+                        xyz_mm=tuple(500.0 * (lo + hi)), grid_mm=1e3 * h)  # fmt: skip
+    bare = Seam(seam.name, seam.points, seam.normals, seam.tangents, seam.tilt, None)
+    others = (Box("cabinet", (0.3, 0.3, 0.6), (2.3, 0.55, 0.3)),
+              Cylinder("column", 0.2, 1.0, (1.3, -0.75)))  # fmt: skip
+    d = 1.5 * math.sqrt(3) * h  # the sampling's and the grid's error, either way
+
+    def cell(P, fixture=None, grow=0.0):
+        s = bare if fixture is None else Seam(seam.name, seam.points, seam.normals,
+                                              seam.tangents, seam.tilt, fixture)  # fmt: skip
+        obstacles = others if fixture is not None else (*others, mesh)
+        if grow:
+            s = Seam(s.name, s.points, s.normals, s.tangents, s.tilt, [lo - grow, hi + grow])
+        p = Problem(robot, s, cell=Cell(obstacles=obstacles, collision=False))
+        return p.evaluate(np.atleast_2d(P))
+
+    box = np.stack([lo, hi])
+    for P, depth, tol in (
+        ([1.6, 0.0, -0.01, 0.0, 0.0, 0.0], 0.01, 1e-6),  # 10 mm below the floor (STL:
+        # float32 vertices)
+        ([1.445, 0.0, 0.3, 0.0, 0.0, 0.0], 0.005, 1e-4),  # 5 mm into the keep-out
+        ([1.9, 0.0, 0.2, 0.0, 0.0, 0.0], 0.05, 1e-6),  # 50 mm into the cabinet
+        ([1.6, -0.15, 0.2, 0.0, 0.0, 0.0], 0.05, 1e-3),  # 50 mm into the column
+    ):
+        e, b = cell(P), cell(P, box)
+        assert b.cell_violation[0] == pytest.approx(depth, abs=1e-9), P
+        assert e.cell_violation[0] == pytest.approx(depth, abs=tol), P
+        assert not e.feasible[0]
+    rng = np.random.default_rng(1)
+    m = 300
+    P = np.column_stack(
+        [rng.uniform(1.2, 2.4, m), rng.uniform(-0.3, 0.3, m), rng.uniform(0.1, 0.8, m),
+         rng.uniform(-180, 180, m), rng.uniform(-20, 20, m), rng.uniform(-20, 20, m)]
+    )  # fmt: skip
+    bad = {k: ev.cell_violation > CELL_TOL for k, ev in (
+        ("mesh", cell(P)), ("box", cell(P, box)), ("grown", cell(P, box, d)),
+        ("shrunk", cell(P, box, -d)))}  # fmt: skip
+    clear = bad["grown"] == bad["shrunk"]
+    assert clear.sum() >= 150 and 30 < bad["box"][clear].sum() < clear.sum() - 30
+    np.testing.assert_array_equal(bad["mesh"][clear], bad["box"][clear])

@@ -25,6 +25,7 @@ from numba import prange
 
 from weldplace.cell import collision
 from weldplace.cell.keepout import cell_violation
+from weldplace.cell.meshcell import workpiece_mesh_violation
 from weldplace.cell.meshgrid import mesh_clearance, mesh_intrusion
 from weldplace.cell.obstacles import obstacle_intrusions
 from weldplace.jitcache import njit
@@ -568,6 +569,9 @@ def evaluate_batch(P, inp, out):
             if inp.meshes.shape[0] > 0:  # seam points and fixture in base-frame meshes
                 M, V, W = inp.meshes, inp.mesh_values, inp.mesh_vertices
                 cell_viol[t] += mesh_intrusion(M, V, W, Rw, tw, inp.box, inp.has_box, pts)
+                # workpiece meshes against floor, keep-out, base boxes and cylinders
+                r, hk, B, C = inp.radius, inp.height, inp.boxes, inp.cyls
+                cell_viol[t] += workpiece_mesh_violation(M, V, W, Rw, tw, r, hk, B, C)
         else:
             cell_viol[t] = 0.0
         Rb, tb = Rw, tw  # the placement in the base frame (cell and capsules)

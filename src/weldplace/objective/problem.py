@@ -9,6 +9,7 @@ import numpy as np
 
 from weldplace.cell.cell import DEFAULT_CELL, Cell
 from weldplace.cell.collision import FIRST_OBSTACLE, TARGET_STRIDE
+from weldplace.cell.meshes import MeshObstacle
 from weldplace.cell.obstacles import capsule_reach, obstacle_names, reachable_obstacles
 from weldplace.cell.placement import PAPER_BOUNDS, Bounds
 from weldplace.errors import InputError
@@ -216,6 +217,11 @@ class Problem:
         if self.seam.fixture is not None:
             corner = np.max(np.abs(np.asarray(self.seam.fixture, dtype=float)), axis=0)
             radius = max(radius, float(np.linalg.norm(corner)))
+        for o in cell.obstacles:  # a workpiece mesh moves with the placement, as the fixture
+            if isinstance(o, MeshObstacle) and o.frame == "workpiece":
+                T, v = o.pose, np.asarray(o.mesh().vertices, dtype=float)
+                far = np.linalg.norm(v @ T[:3, :3].T + T[:3, 3], axis=1)
+                radius = max(radius, float(far.max(initial=0.0)))
         lo, hi = self.bounds.lo[:3] - CULL_PAD, self.bounds.hi[:3] + CULL_PAD
         kept = reachable_obstacles(cell.obstacles, reach, lo, hi, radius)
         codes = TARGET_STRIDE * (FIRST_OBSTACLE + len(cell.obstacles))

@@ -21,6 +21,7 @@ import numpy as np
 from numba import prange
 
 from weldplace.cell.keepout import cell_violation
+from weldplace.cell.meshcell import workpiece_mesh_violation
 from weldplace.cell.meshgrid import mesh_intrusion
 from weldplace.cell.obstacles import obstacle_intrusions
 from weldplace.errors import InputError
@@ -174,8 +175,9 @@ def _allowance(P, q, pts, h, alpha, a, d, offset, base):
 def _vertex_cell(P, h, vertices, seam, box, has_box, radius, height, boxes, cyls, meshes,
                  mesh_values, mesh_vertices):  # fmt: skip
     """``(m,)`` the largest cell violation [m] (`cell.keepout.cell_violation` plus the
-    obstacles' intrusions and the base meshes' (`cell.meshgrid.mesh_intrusion`), as the
-    kernel sums them) over the vertices of each placement's tolerance box."""
+    obstacles' intrusions, the base meshes' (`cell.meshgrid.mesh_intrusion`) and the
+    workpiece meshes' (`cell.meshcell.workpiece_mesh_violation`), as the kernel sums them)
+    over the vertices of each placement's tolerance box."""
     m, n, nv = P.shape[0], seam.shape[1], vertices.shape[0]
     out = np.zeros(m)
     deg = math.pi / 180.0
@@ -208,6 +210,8 @@ def _vertex_cell(P, h, vertices, seam, box, has_box, radius, height, boxes, cyls
                 c += intr.sum()
             if meshes.shape[0] > 0:  # seam points and fixture in base-frame meshes
                 c += mesh_intrusion(meshes, mesh_values, mesh_vertices, R, tw, box, has_box, pts)
+                c += workpiece_mesh_violation(meshes, mesh_values, mesh_vertices, R, tw, radius,
+                                              height, boxes, cyls)  # fmt: skip
             worst = max(worst, c)
         out[t] = worst
     return out
