@@ -285,3 +285,21 @@ def test_workpiece_mesh_is_the_fixture_box_in_the_cell(tmp_path):
     clear = bad["grown"] == bad["shrunk"]
     assert clear.sum() >= 150 and 30 < bad["box"][clear].sum() < clear.sum() - 30
     np.testing.assert_array_equal(bad["mesh"][clear], bad["box"][clear])
+
+
+def test_obstacles_a_workpiece_mesh_reaches_are_not_culled(tmp_path):
+    """A workpiece bar reaching 2.6 m from the workpiece origin, far beyond the fixture box,
+    meets a column that the fixture could never reach within the bounds: the column stays
+    in the cell check (`Problem` culling counts the mesh), and the bar crossing its axis
+    intrudes by the column's radius."""
+    from weldplace.cell.obstacles import Cylinder
+
+    trimesh.creation.box((0.1, 2.5, 0.1)).export(tmp_path / "bar.stl")
+    bar = MeshObstacle("bar", str(tmp_path / "bar.stl"), frame="workpiece", unit="m",
+                       xyz_mm=(0.0, 1350.0, 0.0), grid_mm=20.0)  # fmt: skip
+    column = Cylinder("column", 0.2, 1.0, (1.5, 2.5))
+    p = Problem(load_robot("fsw-heavy"), curved_panel(spacing=0.05),
+                cell=Cell(obstacles=(bar, column), collision=False))  # fmt: skip
+    ev = p.evaluate(np.array([[1.5, 0.0, 0.3, 0.0, 0.0, 0.0], [1.5, 0.0, 0.3, -90.0, 0.0, 0.0]]))
+    assert ev.cell_violation[0] == pytest.approx(0.2, abs=1e-6)  # the bar on the axis
+    assert ev.cell_violation[1] == 0.0  # turned along +x: clear of column and keep-out
