@@ -44,11 +44,13 @@ def _warm_kernel() -> float:
 
 def _warm_rest() -> float:
     """The compiled code outside the kernel: robot/eigen.py, positioner/ladder.py,
-    cell/meshgrid.py and robust.py's joint allowance (no callee shared with the kernel)."""
+    cell/meshbuild.py, cell/meshgrid.py and robust.py's joint allowance (no callee shared
+    with the kernel)."""
     import numpy as np
     import trimesh
 
-    from weldplace.cell.meshgrid import capsule_clearance, distances, mesh_grid
+    from weldplace.cell.meshbuild import mesh_grid
+    from weldplace.cell.meshgrid import capsule_clearance, distances
     from weldplace.objective.robust import joint_allowance
     from weldplace.positioner.ladder import explicit_dp, grid_dp, window_max
     from weldplace.robot.eigen import generalized_eigvalsh

@@ -1,4 +1,5 @@
-"""Signed-distance grids of meshes (cell/meshgrid.py) against trimesh's exact distance."""
+"""Signed-distance grids of meshes (cell/meshbuild.py, cell/meshgrid.py) against trimesh's
+exact distance."""
 
 import math
 
@@ -6,14 +7,13 @@ import numpy as np
 import pytest
 import trimesh
 
-from weldplace.cell import meshgrid
+from weldplace.cell import meshbuild, meshgrid
+from weldplace.cell.meshbuild import load_mesh, mesh_grid
 from weldplace.cell.meshgrid import (
     BASE,
     WORKPIECE,
     capsule_clearance,
     distances,
-    load_mesh,
-    mesh_grid,
 )
 from weldplace.errors import InputError
 
@@ -47,7 +47,7 @@ def test_lookup_within_its_bound_of_the_exact_distance(part, grid):
     # the exact band) and by no more than the bound near the surface
     assert err.max() <= grid.bound + 1e-12
     assert err.min() >= -grid.bound - math.sqrt(3) * h - 1e-12
-    near = np.abs(ex) <= (meshgrid.BAND - math.sqrt(3)) * h
+    near = np.abs(ex) <= (meshbuild.BAND - math.sqrt(3)) * h
     assert near.sum() > 100
     assert np.abs(err[near]).max() <= grid.bound + 1e-12
     assert grid.bound == pytest.approx(0.5 * np.sqrt(3) * 0.01)
@@ -85,7 +85,7 @@ def test_capsule_clearance_within_its_bound(part, grid):
         if np.all((a >= lo) & (a <= hi) & (b >= lo) & (b <= hi)):
             inside += 1
             assert got >= true - grid.bound - math.sqrt(3) * h - 1e-9
-            if true + r <= (meshgrid.BAND - math.sqrt(3)) * h:
+            if true + r <= (meshbuild.BAND - math.sqrt(3)) * h:
                 assert abs(got - true) <= grid.capsule_bound + 1e-9
         # with a best so far, only what is nearer is reported: nothing, well below the truth
         assert capsule_clearance(grid, a, b, r, best=got - 0.05) == pytest.approx(

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from weldplace.cell import meshgrid
+from weldplace.cell import meshbuild, meshgrid
 from weldplace.errors import InputError
 from weldplace.files import sha256_file
 
@@ -90,7 +90,7 @@ class MeshObstacle:
         return meshgrid.BASE if self.frame == "base" else meshgrid.WORKPIECE
 
     def mesh(self):
-        """The trimesh in metres, in its own frame (`meshgrid.load_mesh`)."""
+        """The trimesh in metres, in its own frame (`meshbuild.load_mesh`)."""
         return _mesh(str(Path(self.file).resolve()), sha256_file(self.file), self.unit)
 
     def spacing(self, pad: float) -> float:
@@ -104,7 +104,7 @@ class MeshObstacle:
             h += 0.5e-3
         return h
 
-    def grid(self, pad: float) -> meshgrid.MeshGrid:
+    def grid(self, pad: float) -> meshbuild.MeshGrid:
         """Its signed-distance grid reaching ``pad`` [m] beyond the mesh (kept per process
         and on disk); an error names the mesh and its file."""
         key = (str(Path(self.file).resolve()), sha256_file(self.file), self.unit)
@@ -127,23 +127,23 @@ class MeshObstacle:
 @functools.lru_cache(maxsize=16)
 def _mesh(path: str, sha: str, unit: str):
     cad = Path(path).suffix.lower() in (".step", ".stp", ".iges", ".igs")
-    return meshgrid.load_mesh(path, 1e-3 if cad else MESH_UNITS[unit])  # OCP reads mm
+    return meshbuild.load_mesh(path, 1e-3 if cad else MESH_UNITS[unit])  # OCP reads mm
 
 
 @functools.lru_cache(maxsize=16)
-def _grid(path: str, sha: str, unit: str, h: float, pad: float) -> meshgrid.MeshGrid:
+def _grid(path: str, sha: str, unit: str, h: float, pad: float) -> meshbuild.MeshGrid:
     """The grid, from the disk cache where it holds this one (`cache_folder`), else built
     and stored there."""
     folder = cache_folder()
-    name = f"{sha[:32]}-{unit}-{h * 1e3:g}mm-pad{pad * 1e3:g}mm-v{meshgrid.GRID_VERSION}.npz"
+    name = f"{sha[:32]}-{unit}-{h * 1e3:g}mm-pad{pad * 1e3:g}mm-v{meshbuild.GRID_VERSION}.npz"
     if folder is not None and (folder / name).is_file():
         try:
             with np.load(folder / name) as z:
-                return meshgrid.MeshGrid(z["origin"], float(z["h"]), z["values"],
+                return meshbuild.MeshGrid(z["origin"], float(z["h"]), z["values"],
                                          float(z["pad"]), z["sphere"])  # fmt: skip
         except (OSError, KeyError, ValueError):
             pass  # unreadable: built again
-    grid = meshgrid.mesh_grid(_mesh(path, sha, unit), h, pad)
+    grid = meshbuild.mesh_grid(_mesh(path, sha, unit), h, pad)
     if folder is not None:
         try:
             folder.mkdir(parents=True, exist_ok=True)
