@@ -287,6 +287,56 @@ def test_workpiece_mesh_is_the_fixture_box_in_the_cell(tmp_path):
     np.testing.assert_array_equal(bad["mesh"][clear], bad["box"][clear])
 
 
+def test_workpiece_mesh_cell_against_the_plain_reference(tmp_path):
+    """The kernel's workpiece-mesh cell check against the plain reference
+    (`objective.reference.cell_violation_reference`, trimesh's exact distances at 2 mm
+    samples): the true depths below the floor, in the keep-out, a base box and a cylinder,
+    and the same verdict on random placements wherever the fixture box grown and shrunk by
+    the sampling's error agree."""
+    from weldplace.cell.obstacles import Cylinder
+    from weldplace.objective.reference import cell_violation_reference
+    from weldplace.seams.seam import Seam
+    from weldplace.tolerances import CELL_TOL
+
+    robot, seam = load_robot("fsw-heavy"), curved_panel(spacing=0.05)
+    lo, hi = np.asarray(seam.fixture, dtype=float)
+    h = 0.02
+    trimesh.creation.box(hi - lo).export(tmp_path / "fixture.stl")
+    mesh = MeshObstacle("fixture", str(tmp_path / "fixture.stl"), frame="workpiece", unit="m",
+                        xyz_mm=tuple(500.0 * (lo + hi)), grid_mm=1e3 * h)  # fmt: skip
+    others = (Box("cabinet", (0.3, 0.3, 0.6), (2.3, 0.55, 0.3)),
+              Cylinder("column", 0.2, 1.0, (1.3, -0.75)))  # fmt: skip
+    bare = Seam(seam.name, seam.points, seam.normals, seam.tangents, seam.tilt, None)
+    p = Problem(robot, bare, cell=Cell(obstacles=(*others, mesh), collision=False))
+    for P, depth in (
+        ([1.6, 0.0, -0.01, 0.0, 0.0, 0.0], 0.01),  # below the floor
+        ([1.445, 0.0, 0.3, 0.0, 0.0, 0.0], 0.005),  # into the keep-out
+        ([1.9, 0.0, 0.2, 0.0, 0.0, 0.0], 0.05),  # into the cabinet
+        ([1.6, -0.15, 0.2, 0.0, 0.0, 0.0], 0.05),  # into the column
+    ):
+        ref = cell_violation_reference(p, np.array(P))
+        assert ref == pytest.approx(depth, abs=2e-3), P
+        assert p.evaluate(np.array(P)).cell_violation[0] == pytest.approx(ref, abs=2e-3), P
+    d = 1.5 * math.sqrt(3) * h
+    rng = np.random.default_rng(2)
+    m = 40
+    P = np.column_stack(
+        [rng.uniform(1.2, 2.4, m), rng.uniform(-0.3, 0.3, m), rng.uniform(0.1, 0.8, m),
+         rng.uniform(-180, 180, m), rng.uniform(-20, 20, m), rng.uniform(-20, 20, m)]
+    )  # fmt: skip
+
+    def boxed(grow):
+        s = Seam(seam.name, seam.points, seam.normals, seam.tangents, seam.tilt,
+                 [lo - grow, hi + grow])  # fmt: skip
+        return Problem(robot, s, cell=Cell(obstacles=others, collision=False)).evaluate(P)
+
+    clear = (boxed(d).cell_violation > CELL_TOL) == (boxed(-d).cell_violation > CELL_TOL)
+    kernel = p.evaluate(P).cell_violation > CELL_TOL
+    ref = np.array([cell_violation_reference(p, x) > CELL_TOL for x in P])
+    assert clear.sum() >= 20 and 3 < ref[clear].sum() < clear.sum() - 3
+    np.testing.assert_array_equal(kernel[clear], ref[clear])
+
+
 def test_obstacles_a_workpiece_mesh_reaches_are_not_culled(tmp_path):
     """A workpiece bar reaching 2.6 m from the workpiece origin, far beyond the fixture box,
     meets a column that the fixture could never reach within the bounds: the column stays

@@ -239,7 +239,78 @@ def cell_violation_reference(problem: Problem, P: np.ndarray) -> float:
     extra = 0.0
     if problem.check_between:  # the seam's segments too (objective.between_reference)
         extra = between_reference.seam_keepout(pts, R, H)
-    return floor + cyl + extra + sum(_obstacle_depths(cell.obstacles, corners, world, pts))
+    depths = sum(_obstacle_depths(cell.obstacles, corners, world, pts))
+    return floor + cyl + extra + depths + _workpiece_mesh_depths(cell, Tw)
+
+
+#: the spacing [m] of the reference's samples along edges, axes and rims
+SAMPLE_STEP = 0.002
+
+
+def _workpiece_mesh_depths(cell, Tw) -> float:
+    """The cell violation [m] of the workpiece-frame meshes placed by ``Tw``, as
+    `cell.meshcell.workpiece_mesh_violation` defines it, by trimesh's exact distances at
+    denser samples (`SAMPLE_STEP`): the floor depth (the lowest vertex), the keep-out depth
+    and each box and cylinder obstacle's, each the deepest over the meshes of: the mesh's
+    vertices and edge points in the shape; the shape's edges (a box's 12; a cylinder's axis,
+    which counts its radius, and its two rims) in the mesh."""
+    import trimesh
+
+    from weldplace.cell.meshes import MeshObstacle, probe_points
+    from weldplace.cell.obstacles import Box
+
+    meshes = []
+    for o in cell.obstacles:
+        if isinstance(o, MeshObstacle) and o.frame == "workpiece":
+            m = o.mesh().copy()
+            m.apply_transform(Tw @ o.pose)
+            meshes.append((m, probe_points(m, SAMPLE_STEP)))
+    if not meshes:
+        return 0.0
+
+    def inside(points) -> float:  # the deepest of ``points`` in any mesh (0 outside)
+        d = [trimesh.proximity.signed_distance(m, points).max(initial=0.0) for m, _ in meshes]
+        return max(0.0, *d)
+
+    def cylinder(centre, z0, r, H) -> float:  # the vertices and edges in it, it in the mesh
+        depth = 0.0
+        for _, v in meshes:
+            p = v - np.array([centre[0], centre[1], z0])
+            held = (p[:, 2] >= 0.0) & (p[:, 2] <= H)
+            depth = max(depth, *(r - np.hypot(p[held, 0], p[held, 1])))
+        z = np.linspace(z0, z0 + H, max(2, math.ceil(H / SAMPLE_STEP) + 1))
+        if inside(np.column_stack([np.full_like(z, centre[0]), np.full_like(z, centre[1]), z])) > 0:
+            return r
+        a = np.linspace(0.0, 2.0 * math.pi, max(8, math.ceil(2 * math.pi * r / SAMPLE_STEP)))
+        rim = np.column_stack([centre[0] + r * np.cos(a), centre[1] + r * np.sin(a)])
+        for h in (z0, z0 + H):
+            depth = max(depth, inside(np.column_stack([rim, np.full(len(a), h)])))
+        return depth
+
+    floor = max(0.0, *(-float(v[:, 2].min()) for _, v in meshes))
+    total = floor + cylinder((0.0, 0.0), 0.0, cell.keepout_radius, cell.keepout_height)
+    for o in cell.obstacles:
+        if isinstance(o, MeshObstacle):
+            continue
+        if isinstance(o, Box):
+            T = cref.obstacle_pose(o)
+            h = 0.5 * np.array(o.size)
+            inv = np.linalg.inv(T)
+            depth = 0.0
+            for _, v in meshes:
+                local = v @ inv[:3, :3].T + inv[:3, 3]
+                depth = max(depth, *(-cref.box_signed_distance(local, -h, h)))
+            c = cref.box_corners_of(o)
+            for a, b in itertools.combinations(range(8), 2):
+                local = (np.array([c[a], c[b]]) - T[:3, 3]) @ T[:3, :3]
+                if np.count_nonzero(np.abs(local[0] - local[1]) > 1e-12) == 1:  # an edge
+                    k = max(2, math.ceil(np.linalg.norm(c[b] - c[a]) / SAMPLE_STEP) + 1)
+                    s = np.linspace(0.0, 1.0, k)[:, None]
+                    depth = max(depth, inside(c[a] + s * (c[b] - c[a])))
+        else:
+            depth = cylinder(o.centre, o.base_z, o.radius, o.height)
+        total += depth
+    return total
 
 
 def _obstacle_depths(obstacles, corners, world, pts) -> list[float]:
