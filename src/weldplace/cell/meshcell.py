@@ -27,6 +27,8 @@ from weldplace.cell.meshgrid import (
     ROW_T,
     ROW_VERTS,
     WORKPIECE,
+    box_edge_point,
+    box_edge_steps,
     grid_distance,
     to_mesh_frame,
 )
@@ -92,19 +94,9 @@ def _box_in_mesh(row, values, Rf, tf, ob):
     step = row[ROW_H]
     worst = 0.0
     for e in range(12):
-        ax = e // 4  # the edge runs along this axis; the other two at ± their half size
-        s1 = 1.0 if e % 2 == 1 else -1.0
-        s2 = 1.0 if (e // 2) % 2 == 1 else -1.0
-        L = 2.0 * half[ax]
-        ns = max(1, math.ceil(L / step))
+        ns = box_edge_steps(half, e, step)
         for k in range(ns + 1):
-            u = -half[ax] + L * k / ns
-            if ax == 0:
-                lx, ly, lz = u, s1 * half[1], s2 * half[2]
-            elif ax == 1:
-                lx, ly, lz = s1 * half[0], u, s2 * half[2]
-            else:
-                lx, ly, lz = s1 * half[0], s2 * half[1], u
+            lx, ly, lz = box_edge_point(half, e, k, ns)
             x, y, z = c * lx - s * ly + ob[3], s * lx + c * ly + ob[4], lz + ob[5]
             worst = max(worst, _depth_at(row, values, Rf, tf, x, y, z))
     return worst

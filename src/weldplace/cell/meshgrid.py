@@ -277,21 +277,10 @@ def mesh_intrusion(rows, values, vertices, Rf, tf, box, has_box, pts):
             lz = Rf[0, 2] * dx + Rf[1, 2] * dy + Rf[2, 2] * dz - cz
             qx, qy, qz = abs(lx) - hx, abs(ly) - hy, abs(lz) - hz
             worst = max(worst, -max(qx, max(qy, qz)))
-        step = row[ROW_H]
         for e in range(12):  # the box's edges in the mesh
-            ax = e // 4  # the edge runs along this axis; the other two at ± their half size
-            s1 = 1.0 if e % 2 == 1 else -1.0
-            s2 = 1.0 if (e // 2) % 2 == 1 else -1.0
-            L = 2.0 * half[ax]
-            ns = max(1, math.ceil(L / step))
+            ns = box_edge_steps(half, e, row[ROW_H])
             for k in range(ns + 1):
-                u = -half[ax] + L * k / ns
-                if ax == 0:
-                    lx, ly, lz = u, s1 * hy, s2 * hz
-                elif ax == 1:
-                    lx, ly, lz = s1 * hx, u, s2 * hz
-                else:
-                    lx, ly, lz = s1 * hx, s2 * hy, u
+                lx, ly, lz = box_edge_point(half, e, k, ns)
                 lx, ly, lz = lx + cx, ly + cy, lz + cz
                 x = Rf[0, 0] * lx + Rf[0, 1] * ly + Rf[0, 2] * lz + tf[0]
                 y = Rf[1, 0] * lx + Rf[1, 1] * ly + Rf[1, 2] * lz + tf[1]
@@ -301,6 +290,29 @@ def mesh_intrusion(rows, values, vertices, Rf, tf, box, has_box, pts):
                     worst = max(worst, -grid_distance(row, values, px, py, pz))
         total += worst
     return total
+
+
+@njit(cache=True, inline="always")
+def box_edge_steps(half, e, step):
+    """The steps along edge ``e`` (0–11) of the box of half sizes ``half`` (a tuple): one at
+    least, each at most ``step``."""
+    return max(1, math.ceil(2.0 * half[e // 4] / step))
+
+
+@njit(cache=True, inline="always")
+def box_edge_point(half, e, k, ns):
+    """Point ``k`` of the ``ns`` steps along edge ``e`` of the box of half sizes ``half``
+    centred at 0: the edge runs along axis ``e // 4``, the other two at ± their half size."""
+    ax = e // 4
+    s1 = 1.0 if e % 2 == 1 else -1.0
+    s2 = 1.0 if (e // 2) % 2 == 1 else -1.0
+    L = 2.0 * half[ax]
+    u = -half[ax] + L * k / ns
+    if ax == 0:
+        return u, s1 * half[1], s2 * half[2]
+    if ax == 1:
+        return s1 * half[0], u, s2 * half[2]
+    return s1 * half[0], s2 * half[1], u
 
 
 @njit(cache=True, inline="always")
