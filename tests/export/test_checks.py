@@ -41,7 +41,8 @@ def test_an_infeasible_folder_is_refused_with_its_reason(tmp_path):
     )
     assert res.exit_code == 0, res.output
     line = assert_clean_error(run(tmp_path / "r", "--post", "kuka-krl", "--json"), 2)
-    assert "no feasible path" in line and "point 1:" in line and "past its limit" in line
+    assert "no feasible path" in line and "point 1:" in line  # x at 4-5 m: the best fails at once
+    assert "out of reach by" in line or "past its limit" in line
     assert not (tmp_path / "r" / "programs").exists()
 
 

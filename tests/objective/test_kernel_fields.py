@@ -98,3 +98,16 @@ def test_deflection_switch_off_leaves_the_rest(robot):
             continue
         np.testing.assert_array_equal(getattr(on, name), getattr(off, name), err_msg=name)
     assert np.isfinite(on.max_lateral).any()
+
+
+def test_evaluate_without_deflection_gives_nan_deviations_and_the_rest_unchanged(robot):
+    """`Problem.evaluate(deflection=False)`: the deviation fields NaN (the kernel leaves
+    them unwritten; reading whatever memory held overflowed in NumPy), the rest equal."""
+    problem = Problem(robot, curved_panel(spacing=0.04))
+    X = placements(problem, 6, seed=7)
+    on, off = problem.evaluate(X), problem.evaluate(X, deflection=False)
+    for name in ("deviation_mm", "deviation_norm_mm", "tilt_error_deg"):
+        assert np.all(np.isnan(getattr(off, name))), name
+    np.testing.assert_array_equal(on.S_P, off.S_P)
+    np.testing.assert_array_equal(on.S, off.S)
+    assert np.isfinite(on.deviation_mm).any()

@@ -1,5 +1,7 @@
 """Feasibility rules and Deb's scalarisation."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -99,3 +101,22 @@ def test_bad_placement_input(problem):
         problem.evaluate(np.zeros((3, 5)))
     with pytest.raises(InputError, match="finite"):
         problem.evaluate([1.0, 0, np.nan, 0, 0, 0])
+
+
+def test_the_coarse_problem_is_the_seam_thinned_without_the_neighbourhood_checks(problem):
+    """`Problem.coarse`: ``count`` of the points, ends kept, the joint-step limit grown with
+    the gap (capped at 120°), the check between the points and the tolerance box off; the
+    same problem otherwise, so a coarse evaluation at the seam's own points is the full
+    one's."""
+    assert problem.check_between
+    c = problem.coarse(16)
+    assert c.n_points == 16 and not c.check_between and not c.robust
+    assert not replace(problem, tolerance=(2e-3, 0.2)).coarse(16).robust
+    np.testing.assert_array_equal(c.seam.points[[0, -1]], problem.seam.points[[0, -1]])
+    gap = (problem.n_points - 1) / 15
+    assert c.max_step_deg == pytest.approx(min(problem.max_step_deg * gap, 120.0))
+    assert problem.coarse(problem.n_points) is problem
+    full_no_between = type(problem)(problem.robot, c.seam, check_between=False,
+                                    max_step_deg=c.max_step_deg)  # fmt: skip
+    X = np.array([GOOD, [1.6, 0.0, 0.5, 5.0, -30.0, -20.0]])
+    np.testing.assert_array_equal(c.fitness(X), full_no_between.fitness(X))

@@ -83,7 +83,7 @@ def test_coarse_evaluations_count_but_never_become_the_best():
         return np.sum((X - 0.1) ** 2, 1) - 1.0
 
     res = Multistart(restarts=4).minimize(fine, -np.ones(3), np.ones(3), 20_000, 0, coarse=coarse)
-    assert calls["coarse"] > calls["fine"] > 0
+    assert calls["coarse"] > 0 and calls["fine"] > 0
     assert res.nfev == calls["fine"] + calls["coarse"] <= 20_000
     assert res.fun == pytest.approx(float(fine(res.x[None])[0]))
     assert res.fun < 1e-8  # the polish on the fine function corrects the coarse bias
@@ -92,3 +92,27 @@ def test_coarse_evaluations_count_but_never_become_the_best():
 def test_objective_coarse_respects_the_budget():
     obj = Objective(lambda X: np.zeros(len(X)), [0, 0], [1, 1], 5, coarse=lambda X: np.ones(len(X)))
     assert len(obj.coarse(np.zeros((8, 2)))) == 5 and obj.nfev == 5 and obj.best_x is None
+
+
+def test_niching_stops_the_worse_of_two_searches_in_one_basin_of_one_group():
+    """Two instances started close together on one bowl meet; with ``niche`` the worse one
+    stops, its twin in another group (another restart) does not; without, none stops."""
+    rng = np.random.default_rng(3)
+    starts = np.array([[0.50, 0.50], [0.52, 0.50], [0.50, 0.50], [0.52, 0.50]])
+    groups = np.array([0, 0, 1, 2])
+
+    def bowl(X):
+        return np.sum((X - 0.3) ** 2, axis=-1)
+
+    def run(niche):
+        es = BatchCMA(starts, 0.05, popsize=6, tolx=0.0, tolfun=0.0, niche=niche, groups=groups)
+        for _ in range(3):
+            X = es.ask(rng)
+            es.tell(X, bowl(X))
+        return es
+
+    es = run(0.05)
+    worse = int(np.argmax(es.best_f[:2]))
+    assert es.active.tolist() == [worse != 0, worse != 1, True, True]
+    assert es.spent.tolist()[2:] == [18, 18] and es.spent[worse] < 18
+    assert run(0.0).active.all()

@@ -288,14 +288,21 @@ class Problem:
         """The same problem on ``count`` of the seam's points (ends kept), for a first search.
 
         The largest joint step allowed between neighbouring points grows with the gap
-        (capped at 120°), so smooth motions are not taken for jumps; feasibility and S_P
-        of the coarse problem only approximate the full one.
+        (capped at 120°), so smooth motions are not taken for jumps. The checks of a
+        placement's neighbourhood are off — between the points (its bound from second
+        differences means little at a coarse seam's gaps) and the tolerance box (feasibility
+        at the placement itself, `nominal`) —: the full seam has them, and on the seams
+        measured the search ends at the same optimum 1.5–2.4× sooner (docs/optimizers.md).
+        Feasibility and S_P of the coarse problem only approximate the full one.
         """
         if count >= self.seam.n:
             return self
         seam = self.seam.subsample(count)
         gap = (self.seam.n - 1) / (seam.n - 1)
-        return replace(self, seam=seam, max_step_deg=min(self.max_step_deg * gap, 120.0))
+        step = min(self.max_step_deg * gap, 120.0)
+        return replace(
+            self, seam=seam, max_step_deg=step, check_between=False, tolerance=(0.0, 0.0)
+        )
 
     def evaluate(
         self, P: np.ndarray, keep_points: bool = True, deflection: bool = True
@@ -313,6 +320,8 @@ class Problem:
         if not np.all(np.isfinite(P)):
             raise InputError("placements must be finite numbers")
         out = layout.allocate(len(P), self.seam.n, self._rows(len(P), keep_points))
+        if not deflection:
+            out.deviation.fill(np.nan)  # the kernel leaves it unwritten
         freq = (np.zeros(len(P), np.int64), np.zeros(len(P)))
         self._kernel(P, out, keep_points, freq, deflection)
         cellv, n_fail = out.cell_violation, out.n_fail

@@ -41,6 +41,13 @@ class BatchCMA:
     tolfun : float
         ... or when its best value over the last ``10 + 30 d / λ`` iterations improved by
         less than this, relative to ``max(1, |best|)``.
+    niche : float
+        ... or when its mean lies within this distance (Euclidean, over √d: a share of the
+        box diagonal) of the mean of an active instance of its group with a better best
+        value: two searches in one basin, of which the worse one stops (0: never).
+    groups : (K,) int, optional
+        Which group each instance belongs to (independent searches stepped together: the
+        restarts of a multistart); instances are compared only within their group.
     """
 
     def __init__(
@@ -50,6 +57,8 @@ class BatchCMA:
         popsize: int = 8,
         tolx: float = 1e-6,
         tolfun: float = 1e-7,
+        niche: float = 0.0,
+        groups: np.ndarray | None = None,
     ):
         self.mean = np.array(mean, dtype=float)
         K, d = self.mean.shape
@@ -72,12 +81,14 @@ class BatchCMA:
         self.D = np.ones((K, d))
         self.ps = np.zeros((K, d))
         self.pc = np.zeros((K, d))
-        self.tolx, self.tolfun = tolx, tolfun
+        self.tolx, self.tolfun, self.niche = tolx, tolfun, niche
         self.best_f = np.full(K, np.inf)
         self.best_x = self.mean.copy()
         self.active = np.ones(K, dtype=bool)
         self.nit = 0
         self.evals = 0  #: offspring evaluated so far, all instances together
+        self.spent = np.zeros(K, dtype=np.int64)  #: offspring evaluated per instance
+        self.groups = np.zeros(K, dtype=np.int64) if groups is None else np.asarray(groups)
         self._window = 10 + math.ceil(30 * d / self.lam)
         self._recent: list[np.ndarray] = []
         self._Y = np.zeros((K, self.lam, d))
@@ -95,6 +106,7 @@ class BatchCMA:
         """Update the active instances with their offspring ``X`` and values ``f (K_a, λ)``."""
         idx = np.flatnonzero(self.active)
         self.evals += f.size
+        self.spent[idx] += f.shape[1]
         order = np.argsort(f, axis=1, kind="stable")
         fs = np.take_along_axis(f, order, axis=1)
         better = fs[:, 0] < self.best_f[idx]
@@ -138,3 +150,9 @@ class BatchCMA:
             scale = np.maximum(1.0, np.abs(self.best_f[idx]))
             stop |= (self._recent[0][idx] - self.best_f[idx]) < self.tolfun * scale
         self.active[idx[stop]] = False
+        a = np.flatnonzero(self.active)
+        if self.niche > 0.0 and len(a) > 1:
+            M, g, f = self.mean[a], self.groups[a], self.best_f[a]
+            near = np.linalg.norm(M[:, None] - M[None], axis=2) < self.niche * math.sqrt(self.d)
+            near &= g[:, None] == g[None, :]
+            self.active[a[(near & (f[:, None] > f[None, :])).any(axis=1)]] = False

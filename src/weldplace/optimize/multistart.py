@@ -9,13 +9,19 @@ restart
 1. samples the whole box (scrambled Sobol) on a coarse seam of a few points — one
    evaluation costs about a tenth of a full one;
 2. starts ``starts`` local CMA-ES searches from the best mutually distant samples and
-   steps them together (`optimize.cmaes_batch`), still on the coarse seam;
+   steps them together (`optimize.cmaes_batch`), still on the coarse seam; a search stops
+   when it stagnates (``coarse_tolfun``) or comes within ``niche`` of a better one of its
+   restart (the same basin searched twice);
 3. polishes the ``polish`` best distinct ends on the full seam, each with its own small
-   CMA-ES, which also repairs points that only the full seam shows to fail.
+   CMA-ES, which also repairs points that only the full seam shows to fail; a polish stops
+   when it comes within ``polish_niche`` of a better one of its restart (one optimum
+   polished twice).
 
-``restarts`` independent restarts (seeded apart) each return their best; how many of them
-agree with the overall best within 0.1 % is the run's agreement, a measure of how sure
-the answer is. Every evaluation, coarse or full, counts one against the budget.
+``restarts`` independent restarts (seeded apart, each with its share of the budget) each
+return their best; how many of them agree with the overall best within 0.1 % is the run's
+agreement, a measure of how sure the answer is. The restarts are stepped together, so one
+objective call serves all of them. Every evaluation, coarse or full, counts one against
+the budget.
 """
 
 from __future__ import annotations
@@ -78,6 +84,9 @@ class Multistart(Optimizer):
         polish_iters: int = 500,
         coarse_points: int = 16,
         spread: float = 0.1,
+        coarse_tolfun: float = 1e-4,
+        niche: float = 0.02,
+        polish_niche: float = 0.005,
     ):
         self.restarts = restarts
         self.samples = samples
@@ -90,6 +99,9 @@ class Multistart(Optimizer):
         self.polish_iters = polish_iters
         self.coarse_points = coarse_points
         self.spread = spread
+        self.coarse_tolfun = coarse_tolfun
+        self.niche = niche
+        self.polish_niche = polish_niche
 
     def start(self, obj: Objective, rng: np.random.Generator) -> State:
         return MultistartState(self, obj, rng)
@@ -100,8 +112,8 @@ class MultistartState(State):
     generator that yields each batch it needs evaluated (coarse or full) and receives the
     values; ``ask`` advances it to the next batch, ``tell`` hands the values in.
 
-    ``nit`` counts CMA-ES iterations (coarse and polish, all restarts). Stops `DONE` when
-    every restart has finished; the budget may end it first.
+    ``nit`` counts CMA-ES iterations (coarse and polish; one serves every restart). Stops
+    `DONE` when every restart has finished; the budget may end it first.
     """
 
     def __init__(self, opt: Multistart, obj: Objective, rng: np.random.Generator):
@@ -129,40 +141,52 @@ class MultistartState(State):
         return {}
 
     def _procedure(self):
+        """The restarts stepped together: each batch holds every restart's points (one
+        kernel call serves all), each restart keeps its own share of the budget, its own
+        samples, starts, niches and polish. Logs each restart's best full-seam value."""
         obj, opt = self.obj, self.opt
-        for r, sub in enumerate(self.rng.spawn(opt.restarts)):  # independent streams
-            f = yield from self._restart(sub, obj.left // (opt.restarts - r))
-            obj.history.log(RESTART_BEST, f)
-
-    def _restart(self, rng: np.random.Generator, budget: int):
-        """One restart within ``budget`` evaluations: a tenth at most for the sample,
-        three quarters in all for the coarse phase, the rest for the polish. Yields
-        ``(coarse, U)`` batches of unit-box points, receives their values; returns the
-        restart's best full-seam value."""
-        opt = self.opt
-        lam = opt.popsize
+        R, lam = opt.restarts, opt.popsize
+        budget = obj.left // R  # each restart's share
         n_samples = 2 ** int(np.log2(max(min(opt.samples, budget // 10), lam)))  # Sobol: 2^m
         coarse_cap = max(int(0.75 * budget) - n_samples, lam)
         n_starts = max(min(opt.starts, coarse_cap // (20 * lam)), 1)
         coarse = budget >= MIN_COARSE_BUDGET  # else too small to spend on approximations
-        U = qmc.Sobol(self.obj.dim, scramble=True, seed=rng).random(n_samples)
-        fU = yield coarse, U
-        es = BatchCMA(pick_distinct(U, fU, n_starts, opt.spread), opt.sigma0, lam)
-        yield from self._run_batch(es, coarse, rng, opt.coarse_iters, coarse_cap)
-        ends = pick_distinct(es.best_x, es.best_f, opt.polish, 0.2 * opt.spread)
-        best = float(np.min((yield False, ends)))
-        polish_cap = budget - n_samples - es.evals - len(ends)
-        es2 = BatchCMA(ends, opt.polish_sigma, lam)
-        yield from self._run_batch(es2, False, rng, opt.polish_iters, polish_cap)
-        return min(best, float(es2.best_f.min()))
+        U = [qmc.Sobol(obj.dim, scramble=True, seed=r).random(n_samples) for r in self.rng.spawn(R)]
+        fU = (yield coarse, np.concatenate(U)).reshape(R, n_samples)
+        starts = [pick_distinct(U[r], fU[r], n_starts, opt.spread) for r in range(R)]
+        es = BatchCMA(
+            np.concatenate(starts), opt.sigma0, lam, tolfun=opt.coarse_tolfun, niche=opt.niche,
+            groups=np.repeat(np.arange(R), [len(x) for x in starts]),
+        )  # fmt: skip
+        yield from self._run_batch(es, coarse, opt.coarse_iters, coarse_cap)
+        ends = [
+            pick_distinct(es.best_x[es.groups == r], es.best_f[es.groups == r], opt.polish,
+                          0.2 * opt.spread)
+            for r in range(R)
+        ]  # fmt: skip
+        group = np.repeat(np.arange(R), [len(e) for e in ends])
+        f_ends = yield False, np.concatenate(ends)
+        spent = np.bincount(es.groups, es.spent, R) + np.bincount(group, minlength=R)
+        es2 = BatchCMA(
+            np.concatenate(ends), opt.polish_sigma, lam, niche=opt.polish_niche, groups=group
+        )
+        yield from self._run_batch(es2, False, opt.polish_iters, budget - n_samples - spent)
+        for r in range(R):
+            mine = group == r
+            obj.history.log(RESTART_BEST, float(min(f_ends[mine].min(), es2.best_f[mine].min())))
 
-    def _run_batch(self, es: BatchCMA, coarse: bool, rng: np.random.Generator, iters, cap):
-        """Step the active instances of ``es`` until all stop, ``iters`` iterations pass or
-        the next iteration would take more than ``cap`` evaluations in all."""
+    def _run_batch(self, es: BatchCMA, coarse: bool, iters: int, cap):
+        """Step the active instances of ``es`` until all stop or ``iters`` iterations pass;
+        a restart's instances stop where its next iteration would take its evaluations in
+        ``es`` past ``cap`` (per restart: `BatchCMA.groups`)."""
+        R = self.opt.restarts
         for _ in range(iters):
-            if not es.active.any() or es.evals + es.active.sum() * es.lam > cap:
+            spent = np.bincount(es.groups, es.spent, R)
+            step = np.bincount(es.groups, es.active * es.lam, R)
+            es.active &= ~(spent + step > cap)[es.groups]
+            if not es.active.any():
                 break
-            X = es.ask(rng)
+            X = es.ask(self.rng)
             K, lam, d = X.shape
             f = yield coarse, X.reshape(K * lam, d)
             es.tell(X, f.reshape(K, lam))

@@ -267,6 +267,33 @@ register(
     Setting(
         "spread", float, 0.1, "least distance between starts, share of the box diagonal", 0.0, 1.0
     ),
+    Setting(
+        "coarse_tolfun",
+        float,
+        1e-4,
+        "a coarse search stops when its best improves by less than this (relative) over "
+        "10 + 30 d / λ iterations",
+        0.0,
+        1.0,
+    ),
+    Setting(
+        "niche",
+        float,
+        0.02,
+        "a coarse search stops when its mean comes this near a better one's, share of the "
+        "box diagonal (0: never)",
+        0.0,
+        1.0,
+    ),
+    Setting(
+        "polish_niche",
+        float,
+        0.005,
+        "a polish stops when its mean comes this near a better one's, share of the box "
+        "diagonal (0: never)",
+        0.0,
+        1.0,
+    ),
 )
 
 
