@@ -231,15 +231,10 @@ def test_a_run_whose_mesh_changed_is_refused(tmp_path):
     assert res.exit_code == 0, res.output
 
 
-def test_workpiece_mesh_is_the_fixture_box_in_the_cell(tmp_path):
-    """A workpiece-frame STL box where the seam's fixture box is (and no fixture box) breaks
-    the floor, the keep-out and base boxes and cylinders as the fixture box does: the same
-    depths where they are exact (floor) or sampled on its edges, and the same cell verdict
-    on random placements wherever the fixture box grown and shrunk by the sampling's error
-    agree (`cell.meshcell`)."""
+def _fixture_as_mesh(tmp_path):
+    """curved-panel's fixture box as a workpiece-frame STL (grid spacing ``h`` [m]), and a
+    base box and a cylinder beside it: ``(robot, seam, lo, hi, h, mesh, others)``."""
     from weldplace.cell.obstacles import Cylinder
-    from weldplace.seams.seam import Seam
-    from weldplace.tolerances import CELL_TOL
 
     robot, seam = load_robot("fsw-heavy"), curved_panel(spacing=0.05)
     lo, hi = np.asarray(seam.fixture, dtype=float)
@@ -247,9 +242,22 @@ def test_workpiece_mesh_is_the_fixture_box_in_the_cell(tmp_path):
     trimesh.creation.box(hi - lo).export(tmp_path / "fixture.stl")
     mesh = MeshObstacle("fixture", str(tmp_path / "fixture.stl"), frame="workpiece", unit="m",
                         xyz_mm=tuple(500.0 * (lo + hi)), grid_mm=1e3 * h)  # fmt: skip
-    bare = Seam(seam.name, seam.points, seam.normals, seam.tangents, seam.tilt, None)
     others = (Box("cabinet", (0.3, 0.3, 0.6), (2.3, 0.55, 0.3)),
               Cylinder("column", 0.2, 1.0, (1.3, -0.75)))  # fmt: skip
+    return robot, seam, lo, hi, h, mesh, others
+
+
+def test_workpiece_mesh_is_the_fixture_box_in_the_cell(tmp_path):
+    """A workpiece-frame STL box where the seam's fixture box is (and no fixture box) breaks
+    the floor, the keep-out and base boxes and cylinders as the fixture box does: the same
+    depths where they are exact (floor) or sampled on its edges, and the same cell verdict
+    on random placements wherever the fixture box grown and shrunk by the sampling's error
+    agree (`cell.meshcell`)."""
+    from weldplace.seams.seam import Seam
+    from weldplace.tolerances import CELL_TOL
+
+    robot, seam, lo, hi, h, mesh, others = _fixture_as_mesh(tmp_path)
+    bare = Seam(seam.name, seam.points, seam.normals, seam.tangents, seam.tilt, None)
     d = 1.5 * math.sqrt(3) * h  # the sampling's and the grid's error, either way
 
     def cell(P, fixture=None, grow=0.0):
@@ -293,19 +301,11 @@ def test_workpiece_mesh_cell_against_the_plain_reference(tmp_path):
     samples): the true depths below the floor, in the keep-out, a base box and a cylinder,
     and the same verdict on random placements wherever the fixture box grown and shrunk by
     the sampling's error agree."""
-    from weldplace.cell.obstacles import Cylinder
     from weldplace.objective.reference import cell_violation_reference
     from weldplace.seams.seam import Seam
     from weldplace.tolerances import CELL_TOL
 
-    robot, seam = load_robot("fsw-heavy"), curved_panel(spacing=0.05)
-    lo, hi = np.asarray(seam.fixture, dtype=float)
-    h = 0.02
-    trimesh.creation.box(hi - lo).export(tmp_path / "fixture.stl")
-    mesh = MeshObstacle("fixture", str(tmp_path / "fixture.stl"), frame="workpiece", unit="m",
-                        xyz_mm=tuple(500.0 * (lo + hi)), grid_mm=1e3 * h)  # fmt: skip
-    others = (Box("cabinet", (0.3, 0.3, 0.6), (2.3, 0.55, 0.3)),
-              Cylinder("column", 0.2, 1.0, (1.3, -0.75)))  # fmt: skip
+    robot, seam, lo, hi, h, mesh, others = _fixture_as_mesh(tmp_path)
     bare = Seam(seam.name, seam.points, seam.normals, seam.tangents, seam.tilt, None)
     p = Problem(robot, bare, cell=Cell(obstacles=(*others, mesh), collision=False))
     for P, depth in (
