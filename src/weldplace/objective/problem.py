@@ -320,8 +320,8 @@ class Problem:
         if not np.all(np.isfinite(P)):
             raise InputError("placements must be finite numbers")
         out = layout.allocate(len(P), self.seam.n, self._rows(len(P), keep_points))
-        if not deflection:
-            out.deviation.fill(np.nan)  # the kernel leaves it unwritten
+        if keep_points and not deflection:
+            out.deviation.fill(np.nan)  # the kernel leaves it unwritten; the lean path drops it
         freq = (np.zeros(len(P), np.int64), np.zeros(len(P)))
         self._kernel(P, out, keep_points, freq, deflection)
         cellv, n_fail = out.cell_violation, out.n_fail
