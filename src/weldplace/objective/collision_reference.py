@@ -1,7 +1,7 @@
 """Plain reference for obstacles and arm/tool collision, one placement at a time.
 
 Independent of the compiled `cell.distance`, `cell.obstacles` and `cell.collision`:
-segment distances by dense sampling followed by a ternary search of the convex distance
+segment distances by dense sampling, then repeated finer sampling around the best sample of the convex distance
 along the segment; box–box penetration from the convex hull of the Minkowski difference
 (scipy); meshes by trimesh's exact point-to-mesh distance at dense points; link frames
 from `robot.kinematics.fkine_all`. Slow; the tests tie the kernel
@@ -19,9 +19,11 @@ from weldplace.cell.meshes import MeshObstacle
 from weldplace.cell.obstacles import Box
 from weldplace.robot.capsules import TOOL_FRAME
 
-#: samples along a segment before the ternary search, and the search's steps
-SAMPLES, TERNARY_STEPS = 201, 80
-
+#: samples along a segment, then the refinement: each step samples the bracket around the
+#: best sample at `REFINE` + 1 points and keeps the two gaps beside the best (a convex
+#: function's minimum lies there), shrinking it 16-fold: 12 steps take a 1 m segment's
+#: 1 cm bracket to about 1e-16 m
+SAMPLES, REFINE, REFINE_STEPS = 201, 32, 12
 
 def box_signed_distance(p: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     """Signed distance of points ``p (..., 3)`` to the axis-aligned box ``[lo, hi]``: the
@@ -45,8 +47,8 @@ def cylinder_signed_distance(p: np.ndarray, radius: float, z0: float, z1: float)
 
 def segment_min(f, a: np.ndarray, b: np.ndarray, cutoff: float = math.inf) -> float:
     """Smallest value of the convex, 1-Lipschitz ``f(points (k, 3))`` on the segment
-    ``a → b``: the best of `SAMPLES` samples, then a ternary search in the bracket around
-    it. When even the samples' lower bound (best − half the sample gap) is ``cutoff`` or
+    ``a → b``: the best of `SAMPLES` samples, then `REFINE_STEPS` finer samplings of the
+    bracket around the best. When even the samples' lower bound (best − half the sample gap) is ``cutoff`` or
     more, the best sample is returned as is."""
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     ts = np.linspace(0.0, 1.0, SAMPLES)
@@ -54,13 +56,13 @@ def segment_min(f, a: np.ndarray, b: np.ndarray, cutoff: float = math.inf) -> fl
     k = int(np.argmin(vals))
     if vals[k] - 0.5 * np.linalg.norm(b - a) / (SAMPLES - 1) >= cutoff:
         return float(vals[k])
-    lo, hi = ts[max(k - 1, 0)], ts[min(k + 1, SAMPLES - 1)]
-    for _ in range(TERNARY_STEPS):
-        m = np.array([lo + (hi - lo) / 3.0, hi - (hi - lo) / 3.0])
-        f1, f2 = f(a + m[:, None] * (b - a))
-        lo, hi = (lo, m[1]) if f1 <= f2 else (m[0], hi)
-    mid = 0.5 * (lo + hi)
-    return float(min(vals[k], f((a + mid * (b - a))[None])[0]))
+    best = float(vals[k])
+    for _ in range(REFINE_STEPS):
+        ts = np.linspace(ts[max(k - 1, 0)], ts[min(k + 1, len(ts) - 1)], REFINE + 1)
+        vals = f(a + ts[:, None] * (b - a))
+        k = int(np.argmin(vals))
+        best = min(best, float(vals[k]))
+    return best
 
 
 def obstacle_pose(o: Box) -> np.ndarray:

@@ -3,7 +3,8 @@
 The objective's cost is nearly proportional to the placements evaluated times the seam
 points (`Problem.fitness` evaluates a batch in one compiled call), so a run's time is
 estimated as ``evaluations × seconds per evaluation``, the latter measured on the real
-problem with random placements inside its bounds (`time_evaluation`, ~0.1 s), plus the
+problem with random placements inside its bounds, in batches of the optimizer's size
+(`time_evaluation`, ~0.1 s), plus the
 optimizer's own time per evaluation, from a pilot run on a function of no cost
 (`method_seconds`, ~0.1 s). What the estimate leaves out: NSGA-II's bookkeeping (its
 sorting grows with the square of a large population), the start of worker processes,
@@ -77,25 +78,31 @@ def duration(seconds: float) -> str:
     return f"{s:.2g} s" if s < 10 else f"{s:.0f} s"
 
 
-def time_evaluation(problem: Problem, seconds: float = TIMING_S, seed: int = 0) -> float:
+def time_evaluation(
+    problem: Problem, seconds: float = TIMING_S, seed: int = 0, batch: int | None = None
+) -> float:
     """Seconds per placement of ``problem.fitness``, measured on random placements inside
-    the problem's bounds: one call to warm up, then batches of 8, 32, 128 and 512 (the
-    last repeated) until ``seconds`` have passed; the median over the batches of 32 or
-    more (of all, where the problem is so slow that none was reached), so that a pause of
-    the process on a busy machine does not count as the kernel's."""
+    the problem's bounds: one call to warm up, then batches of ``batch`` placements (the
+    optimizer's own batch: small kernel calls cost more per placement), or of 8, 32, 128
+    and 512 (the last repeated) where none is given, until ``seconds`` have passed; the
+    median over the batches (of 32 or more without ``batch``; of all, where the problem
+    is so slow that none was reached), so that a pause of the process on a busy machine
+    does not count as the kernel's."""
     rng = np.random.default_rng(seed)
     lo, hi = problem.bounds.lo, problem.bounds.hi
     t0 = time.perf_counter()
     problem.fitness(lo + (hi - lo) * rng.random((1, 6)))
     rates = [(1, time.perf_counter() - t0)]
-    sizes = iter((8, 32, 128))
+    sizes = iter((batch,) if batch else (8, 32, 128))
+    last = batch or 512
     while time.perf_counter() - t0 < seconds:
-        m = next(sizes, 512)
+        m = next(sizes, last)
         P = lo + (hi - lo) * rng.random((m, 6))
         t = time.perf_counter()
         problem.fitness(P)
         rates.append((m, (time.perf_counter() - t) / m))
-    big = [r for m, r in rates if m >= 32] or [r for _m, r in rates[1:]] or [rates[0][1]]
+    least = 1 if batch else 32
+    big = [r for m, r in rates[1:] if m >= least] or [rates[0][1]]
     return float(np.median(big))
 
 
@@ -105,11 +112,12 @@ class _Enough(Exception):
 
 def method_seconds(
     method: str, settings: dict, budget: int, lo, hi, seconds: float = TIMING_S
-) -> float:
-    """The optimizer's own seconds per evaluation (its bookkeeping, the kernel aside): a
-    pilot run of ``method`` on a smooth function of next to no cost over ``[lo, hi]``,
-    at most `PILOT_EVALS` evaluations or ``seconds``. Small budgets cost the most per
-    evaluation (a method's setup is spread over fewer), so the pilot errs high."""
+) -> tuple[float, int]:
+    """The optimizer's own seconds per evaluation (its bookkeeping, the kernel aside) and
+    its typical batch (evaluations per objective call, the median): a pilot run of
+    ``method`` on a smooth function of next to no cost over ``[lo, hi]``, at most
+    `PILOT_EVALS` evaluations or ``seconds``. Small budgets cost the most per evaluation
+    (a method's setup is spread over fewer), so the pilot errs high."""
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
     span = np.where(hi > lo, hi - lo, 1.0)
 
@@ -131,11 +139,14 @@ def method_seconds(
     except _Enough:
         pass
     if len(marks) < 2:  # one batch: its time, imports and set-up included
-        return (time.perf_counter() - t0) / max(marks[-1][1] if marks else 1, 1)
+        n = max(marks[-1][1] if marks else 1, 1)
+        return (time.perf_counter() - t0) / n, n
     # per batch from the first on (the imports and set-up before it are not the run's),
     # the median: a pause of the process on a busy machine is not the method's
-    rates = [(tb - ta) / (nb - na) for (ta, na), (tb, nb) in pairwise(marks) if nb > na]
-    return float(np.median(rates)) if rates else 0.0
+    steps = [(tb - ta, nb - na) for (ta, na), (tb, nb) in pairwise(marks) if nb > na]
+    if not steps:
+        return 0.0, marks[-1][1]
+    return float(np.median([t / n for t, n in steps])), int(np.median([n for _t, n in steps]))
 
 
 def _le0(f: float) -> bool:
@@ -144,15 +155,16 @@ def _le0(f: float) -> bool:
 
 def evaluation_seconds(problem: Problem, method: str, budget: int, settings: dict) -> float:
     """Mean seconds per evaluation of ``method`` on ``problem``: the kernel's on the full
-    seam, or for a coarse-to-fine method (``coarse_points``) `COARSE_SHARE` of them on the
-    coarse seam, plus the optimizer's own (`method_seconds`)."""
+    seam at the method's own batch size, or for a coarse-to-fine method
+    (``coarse_points``) `COARSE_SHARE` of them on the coarse seam, plus the optimizer's
+    own (`method_seconds`)."""
     lo, hi = problem.bounds.lo, problem.bounds.hi
-    own = method_seconds(method, settings, budget, lo, hi)
-    full = time_evaluation(problem)
+    own, batch = method_seconds(method, settings, budget, lo, hi)
+    full = time_evaluation(problem, batch=batch)
     points = getattr(make_optimizer(method, settings), "coarse_points", None)
     if not points or points >= problem.n_points or budget < MIN_COARSE_BUDGET:
         return own + full
-    coarse = time_evaluation(problem.coarse(points))
+    coarse = time_evaluation(problem.coarse(points), batch=batch)
     return own + COARSE_SHARE * coarse + (1.0 - COARSE_SHARE) * full
 
 
