@@ -18,6 +18,10 @@ from tests.export.parsers import parse
 from weldplace import results
 from weldplace.cli import positioner as positioner_cli
 from weldplace.cli.main import cli
+from weldplace.export import build
+from weldplace.export.checks import MOVE_SAMPLE_MM
+from weldplace.objective.margins import capsule_clearances
+from weldplace.positioner.kinematics import workpiece_poses
 from weldplace.report.positioner import positioner_body
 
 DATA = Path(__file__).parents[2] / "benchmarks" / "data" / "multiseam"
@@ -161,6 +165,22 @@ def test_report_and_program_of_the_part(part, tmp_path):
     files = {p.rsplit("/", 1)[-1]: Path(p).read_text() for p in json.loads(res.stdout)["files"]}
     prog = parse("kuka-krl", files)
     assert prog.coordinated
+    # the joint move between the seams, checked with the workpiece riding on the axes
+    (tr,) = json.loads(res.stdout)["transitions"]
+    assert tr["collision_checked"] and tr["samples"] >= 9
+    assert min(tr["clearance_mm"].values()) >= 10.0  # the cell's collision margin [mm]
+    path = build(results.open(out), "kuka-krl", joint_margin_deg=1, warn=True)[0]
+    (mv,) = path.moves
+    t = np.linspace(0, 1, 201)[:, None]
+    i, j, co = mv["from_target"], mv["to_target"], path.coordination
+    qs, ext = path.q[i] + t * (path.q[j] - path.q[i]), path.ext[i] + t * (path.ext[j] - path.ext[i])
+    Tws = workpiece_poses(co.positioner, co.T_base, co.mount, ext)
+    one = results.open(out).problem.problems[0]
+    for name, mm in mv["clearance_mm"].items():
+        fine = min(
+            capsule_clearances(one, None, qs[k : k + 1], Tws[k])[name][0] for k in range(201)
+        )
+        assert abs(1e3 * fine - mm) <= MOVE_SAMPLE_MM / 2, name
     table = rows(out / "points.csv")
     want = []
     for k in (1, 2):  # each seam: approach and retract at its first and last axes

@@ -211,3 +211,48 @@ def test_compensated_per_seam_paths_are_the_programs_joints(part, tmp_path):
         run("export", folder, "--post", "abb-rapid", "--compensated", "--json"), 2
     )
     assert "holds one seam's path, not one per seam" in line
+
+
+def test_the_joint_moves_between_seams_are_checked_for_collisions(part, tmp_path):
+    """export.json gives each joint move's clearances; they agree with an independent,
+    finer sampling of the move (the plain reference's clearances at 401 points) within
+    half the sampling bound; an obstacle put where the arm passes mid-move is a finding
+    naming the move and the obstacle."""
+    from dataclasses import replace
+
+    from weldplace.cell.obstacles import Box
+    from weldplace.export import build, checks
+    from weldplace.objective.collision_reference import capsule_ends
+    from weldplace.objective.margins import capsule_clearances
+
+    doc, _prog = export(part, "kuka-krl", tmp_path / "k")
+    res = results.open(part)
+    one = res.problem.problems[0]
+    P = np.array(res.placement, dtype=float)
+    path, _texts, found = build(res, "kuka-krl", joint_margin_deg=1, warn=True)
+    assert not [f for f in found if "joint move" in f]
+    for tr in doc["transitions"]:
+        assert tr["collision_checked"] and tr["samples"] >= 9
+        assert set(tr["clearance_mm"]) == {"floor", "fixture"}
+        assert min(tr["clearance_mm"].values()) >= 1e3 * one.cell.collision_margin
+    assert len(path.moves) == 2  # the case's own process moves here
+    for mv in path.moves:
+        a, b = path.q[mv["from_target"]], path.q[mv["to_target"]]
+        fine = capsule_clearances(one, P, a + np.linspace(0, 1, 401)[:, None] * (b - a))
+        for name, mm in mv["clearance_mm"].items():
+            assert abs(1e3 * fine[name][0] - mm) <= checks.MOVE_SAMPLE_MM / 2, name
+    # a post where the last capsule (the wrist, the tool) passes halfway through the move
+    a, b = path.q[path.moves[0]["from_target"]], path.q[path.moves[0]["to_target"]]
+    _, e0, e1, _r = capsule_ends(one.robot, 0.5 * (a + b))[-1]
+    post = Box("post", (0.05, 0.05, 0.05), tuple(0.5 * (e0 + e1)))
+    blocked = replace(one, cell=replace(one.cell, obstacles=(post,)))
+    moves = checks.move_clearances(blocked, P, path)
+    lines = checks.move_findings(path, moves, one.cell.collision_margin)
+    assert len(lines) == 1 and moves[0]["clearance_mm"]["post"] < 0
+    assert (
+        lines[0].startswith(
+            "the joint move from the retract point of seam 1 to the approach point of seam 2: "
+            "the arm comes within -"
+        )
+        and "mm of post (" in lines[0]
+    )

@@ -5,7 +5,7 @@ import pytest
 
 from weldplace.optimize.base import Objective
 from weldplace.optimize.cmaes_batch import BatchCMA, mirror
-from weldplace.optimize.multistart import Multistart, agreement, pick_distinct
+from weldplace.optimize.multistart import Multistart, agreement, meeting_root, pick_distinct
 
 A = np.array([0.6, -0.5, 0.4, -0.6, 0.5])
 B = np.array([-0.7, 0.6, -0.5, 0.55, -0.6])
@@ -47,7 +47,7 @@ def test_batch_cma_converges_on_rotated_ellipsoids():
 def test_pick_distinct_keeps_distance_and_order():
     U = np.random.default_rng(2).random((500, 3))
     f = np.sum(U**2, axis=1)
-    P = pick_distinct(U, f, 10, 0.2)
+    P = U[pick_distinct(U, f, 10, 0.2)]
     assert len(P) == 10
     np.testing.assert_array_equal(P[0], U[np.argmin(f)])
     dist = np.linalg.norm(P[:, None] - P[None], axis=-1)[np.triu_indices(10, 1)] / np.sqrt(3)
@@ -115,4 +115,10 @@ def test_niching_stops_the_worse_of_two_searches_in_one_basin_of_one_group():
     worse = int(np.argmax(es.best_f[:2]))
     assert es.active.tolist() == [worse != 0, worse != 1, True, True]
     assert es.spent.tolist()[2:] == [18, 18] and es.spent[worse] < 18
+    assert es.met[worse] == 1 - worse and (es.met[[1 - worse, 2, 3]] == -1).all()
     assert run(0.0).active.all()
+
+
+def test_meeting_root_follows_the_chain():
+    # 3 met 1, 1 met 0; 2 met none
+    np.testing.assert_array_equal(meeting_root(np.array([-1, 0, -1, 1])), [0, 0, 2, 0])

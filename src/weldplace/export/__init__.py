@@ -12,6 +12,7 @@ report lists and draws.
 from __future__ import annotations
 
 import re
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -75,8 +76,9 @@ def export_record(path: WeldPath, post: str, files: list[str], warnings: list[st
 def part_record(path: WeldPath) -> dict:
     """A part's keys of ``export.json`` (docs/multiseam.md): ``seams``, per seam its label,
     seam, points, configuration and first/last target (0-based, approach and retract), and
-    ``transitions``, per joint move between seams the joints [°] at its two ends and the
-    largest joint travel [°]."""
+    ``transitions``, per joint move between seams the joints [°] at its two ends, the
+    largest joint travel [°] and the arm's smallest clearance [mm] along it to each target
+    (`checks.move_clearances`; None where collisions are not checked)."""
     seams, moves = [], []
     for k in range(1, path.n_seams + 1):
         idx = path.seam_targets(k)
@@ -92,6 +94,7 @@ def part_record(path: WeldPath) -> dict:
         if k > 1:
             a, b = int(idx[0]) - 1, int(idx[0])
             travel = np.degrees(np.abs(path.q[b] - path.q[a]))
+            checked = next((m for m in path.moves if m["to_target"] == b), None)
             moves.append(
                 {
                     "from_seam": k - 1,
@@ -101,6 +104,9 @@ def part_record(path: WeldPath) -> dict:
                     "q_from_deg": np.degrees(path.q[a]).tolist(),
                     "q_to_deg": np.degrees(path.q[b]).tolist(),
                     "largest_joint_travel_deg": float(travel.max()),
+                    "collision_checked": bool(checked and checked["clearance_mm"] is not None),
+                    "clearance_mm": checked["clearance_mm"] if checked else None,
+                    "samples": checked["samples"] if checked else 0,
                 }
             )
     return {"n_seams": path.n_seams, "seams": seams, "transitions": moves}
@@ -131,6 +137,12 @@ def build(
     margin = spec.joint_margin_deg if joint_margin_deg is None else joint_margin_deg
     limits = load_robot(spec.robot).qlim
     found = checks.findings(path, mod, limits, margin, wrist_margin_deg)
+    if path.n_seams > 1:  # the joint moves between seams, for collisions
+        one = res.problem.problems[0]  # the seams share the cell, fixture and robot
+        P = None if path.coordination is not None else np.array(res.placement, dtype=float)
+        moves = checks.move_clearances(one, P, path)
+        found += checks.move_findings(path, moves, one.cell.collision_margin)
+        path = replace(path, moves=tuple(moves))
     if found and not warn:
         more = f" (and {len(found) - 1} more)" if len(found) > 1 else ""
         raise ExportError(

@@ -85,6 +85,8 @@ class WeldPath:
     seam : (m,) int
         The seam (1-based, weld order) a target belongs to (all 1 for one seam).
     labels : per seam, its label (one entry for one seam)
+    moves : per joint move between seams, its clearances (`checks.move_clearances`; empty
+        until checked)
     """
 
     name: str
@@ -100,6 +102,8 @@ class WeldPath:
     source: dict = field(default_factory=dict)
     seam: np.ndarray | None = None
     labels: tuple[str, ...] = ()
+    #: per joint move between seams, its collision clearances (`checks.move_clearances`)
+    moves: tuple[dict, ...] = ()
 
     def __post_init__(self) -> None:
         if self.seam is None:

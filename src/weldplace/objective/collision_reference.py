@@ -1,11 +1,11 @@
 """Plain reference for obstacles and arm/tool collision, one placement at a time.
 
 Independent of the compiled `cell.distance`, `cell.obstacles` and `cell.collision`:
-segment distances by dense sampling, then repeated finer sampling around the best sample of the convex distance
-along the segment; box–box penetration from the convex hull of the Minkowski difference
-(scipy); meshes by trimesh's exact point-to-mesh distance at dense points; link frames
-from `robot.kinematics.fkine_all`. Slow; the tests tie the kernel
-to it.
+segment distances by dense sampling of the convex distance along the segment, then
+repeated finer sampling around the best sample; box–box penetration from the convex hull
+of the Minkowski difference (scipy); meshes by trimesh's exact point-to-mesh distance at
+dense points; link frames from `robot.kinematics.fkine_all`. Slow; the tests tie the
+kernel to it.
 """
 
 from __future__ import annotations
@@ -24,6 +24,7 @@ from weldplace.robot.capsules import TOOL_FRAME
 #: function's minimum lies there), shrinking it 16-fold: 12 steps take a 1 m segment's
 #: 1 cm bracket to about 1e-16 m
 SAMPLES, REFINE, REFINE_STEPS = 201, 32, 12
+
 
 def box_signed_distance(p: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     """Signed distance of points ``p (..., 3)`` to the axis-aligned box ``[lo, hi]``: the
@@ -48,8 +49,8 @@ def cylinder_signed_distance(p: np.ndarray, radius: float, z0: float, z1: float)
 def segment_min(f, a: np.ndarray, b: np.ndarray, cutoff: float = math.inf) -> float:
     """Smallest value of the convex, 1-Lipschitz ``f(points (k, 3))`` on the segment
     ``a → b``: the best of `SAMPLES` samples, then `REFINE_STEPS` finer samplings of the
-    bracket around the best. When even the samples' lower bound (best − half the sample gap) is ``cutoff`` or
-    more, the best sample is returned as is."""
+    bracket around the best. When even the samples' lower bound (best − half the sample
+    gap) is ``cutoff`` or more, the best sample is returned as is."""
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     ts = np.linspace(0.0, 1.0, SAMPLES)
     vals = f(a + ts[:, None] * (b - a))

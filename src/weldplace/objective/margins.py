@@ -48,12 +48,15 @@ def reach_margins(robot, q: np.ndarray) -> np.ndarray:
     return np.minimum(a2 + L3 - D, D - abs(a2 - L3))
 
 
-def capsule_clearances(problem, P: np.ndarray, q: np.ndarray) -> dict[str, tuple[float, int]]:
+def capsule_clearances(
+    problem, P: np.ndarray, q: np.ndarray, Tw: np.ndarray | None = None
+) -> dict[str, tuple[float, int]]:
     """Per target (``"fixture"``, ``"floor"``, each obstacle by name) the smallest clearance
     [m] of the arm and tool capsules over the joint angles ``q (n, 6)`` and the point
     (0-based) where it is; exact (`collision_reference`, each target's search cut off at the
-    best found so far), meshes within their grid's bound (`cell.meshgrid`)."""
-    Tw = placement_pose(np.asarray(P, dtype=float))
+    best found so far), meshes within their grid's bound (`cell.meshgrid`). The workpiece
+    frame is placed by ``P``, or given as ``Tw (4, 4)`` (a positioner's, at this pose)."""
+    Tw = placement_pose(np.asarray(P, dtype=float)) if Tw is None else np.asarray(Tw, float)
     cell, fixture = problem.cell, problem.seam.fixture
     names = obstacle_names(cell.obstacles)
     best = {"floor": (math.inf, -1)}

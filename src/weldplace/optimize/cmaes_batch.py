@@ -47,7 +47,8 @@ class BatchCMA:
         value: two searches in one basin, of which the worse one stops (0: never).
     groups : (K,) int, optional
         Which group each instance belongs to (independent searches stepped together: the
-        restarts of a multistart); instances are compared only within their group.
+        restarts of a multistart); instances are compared only within their group. `met`
+        records, for each one stopped by ``niche``, which it met.
     """
 
     def __init__(
@@ -89,6 +90,8 @@ class BatchCMA:
         self.evals = 0  #: offspring evaluated so far, all instances together
         self.spent = np.zeros(K, dtype=np.int64)  #: offspring evaluated per instance
         self.groups = np.zeros(K, dtype=np.int64) if groups is None else np.asarray(groups)
+        #: the better instance each one met (stopped by ``niche``), -1 for none
+        self.met = np.full(K, -1, dtype=np.int64)
         self._window = 10 + math.ceil(30 * d / self.lam)
         self._recent: list[np.ndarray] = []
         self._Y = np.zeros((K, self.lam, d))
@@ -97,7 +100,8 @@ class BatchCMA:
         """Offspring ``(K_active, λ, d)`` of the active instances, inside the box."""
         idx = np.flatnonzero(self.active)
         Z = rng.standard_normal((len(idx), self.lam, self.d))
-        Y = np.einsum("kij,kj,klj->kli", self.B[idx], self.D[idx], Z)
+        BD = self.B[idx] * self.D[idx, None, :]  # B diag(D)
+        Y = Z @ np.swapaxes(BD, 1, 2)  # y = B D z, each row of Z
         X = mirror(self.mean[idx, None, :] + self.sigma[idx, None, None] * Y)
         self._Y[idx] = (X - self.mean[idx, None, :]) / self.sigma[idx, None, None]
         return X
@@ -119,7 +123,7 @@ class BatchCMA:
         self.mean[idx] = self.mean[idx] + self.sigma[idx, None] * yw
         # C^(-1/2) y_w = B D^-1 Bᵀ y_w
         B, D = self.B[idx], self.D[idx]
-        invsqrt_yw = np.einsum("kij,kj,klj,kl->ki", B, 1.0 / D, B, yw)
+        invsqrt_yw = np.einsum("kij,kj->ki", B, np.einsum("kji,kj->ki", B, yw) / D)
         cs, cc, me, d = self.cs, self.cc, self.mueff, self.d
         ps = (1 - cs) * self.ps[idx] + math.sqrt(cs * (2 - cs) * me) * invsqrt_yw
         nps = np.linalg.norm(ps, axis=1)
@@ -153,6 +157,11 @@ class BatchCMA:
         a = np.flatnonzero(self.active)
         if self.niche > 0.0 and len(a) > 1:
             M, g, f = self.mean[a], self.groups[a], self.best_f[a]
-            near = np.linalg.norm(M[:, None] - M[None], axis=2) < self.niche * math.sqrt(self.d)
+            sq = np.einsum("ij,ij->i", M, M)
+            near = sq[:, None] + sq[None, :] - 2.0 * (M @ M.T) < self.niche**2 * self.d
             near &= g[:, None] == g[None, :]
-            self.active[a[(near & (f[:, None] > f[None, :])).any(axis=1)]] = False
+            near &= f[:, None] > f[None, :]
+            worse = near.any(axis=1)
+            # the best of those it met
+            self.met[a[worse]] = a[np.argmin(np.where(near, f[None, :], np.inf), axis=1)[worse]]
+            self.active[a[worse]] = False

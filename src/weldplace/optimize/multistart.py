@@ -12,10 +12,11 @@ restart
    steps them together (`optimize.cmaes_batch`), still on the coarse seam; a search stops
    when it stagnates (``coarse_tolfun``) or comes within ``niche`` of a better one of its
    restart (the same basin searched twice);
-3. polishes the ``polish`` best distinct ends on the full seam, each with its own small
-   CMA-ES, which also repairs points that only the full seam shows to fail; a polish stops
-   when it comes within ``polish_niche`` of a better one of its restart (one optimum
-   polished twice).
+3. polishes the ``polish`` best distinct ends on the full seam (a search that stopped on
+   meeting a better one is represented by that one, `meeting_root`: a stale copy of one
+   basin takes no polish from another), each with its own small CMA-ES, which also repairs
+   points that only the full seam shows to fail; a polish stops when it comes within
+   ``polish_niche`` of a better one of its restart (one optimum polished twice).
 
 ``restarts`` independent restarts (seeded apart, each with its share of the budget) each
 return their best; how many of them agree with the overall best within 0.1 % is the run's
@@ -39,19 +40,29 @@ AGREEMENT_TOL = 1e-3
 
 
 def pick_distinct(U: np.ndarray, f: np.ndarray, k: int, radius: float) -> np.ndarray:
-    """Up to ``k`` rows of ``U`` (unit box), best ``f`` first, each at least ``radius``
-    (Euclidean, over √d) from those picked before; topped up with the next best rows."""
+    """The indices of up to ``k`` rows of ``U`` (unit box), best ``f`` first, each at least
+    ``radius`` (Euclidean, over √d) from those picked before; topped up with the next best
+    rows."""
     order = np.argsort(f, kind="stable")
-    scale = np.sqrt(U.shape[1])
+    r2 = radius**2 * U.shape[1]
     chosen: list[int] = []
     for i in order:
         if len(chosen) == k:
             break
-        if all(np.linalg.norm(U[i] - U[j]) / scale >= radius for j in chosen):
+        if not chosen or np.min(np.sum((U[chosen] - U[i]) ** 2, axis=1)) >= r2:
             chosen.append(int(i))
     rest = [int(i) for i in order if int(i) not in chosen]
     chosen += rest[: k - len(chosen)]
-    return U[chosen]
+    return np.array(chosen, dtype=np.int64)
+
+
+def meeting_root(met: np.ndarray) -> np.ndarray:
+    """For every search, the search at the end of the chain it met (`BatchCMA.met`): the
+    one still searching when the others had stopped; itself where it met none."""
+    root = np.arange(len(met))
+    while (met[root] >= 0).any():
+        root = np.where(met[root] >= 0, met[root], root)
+    return root
 
 
 def agreement(values, tol: float = AGREEMENT_TOL) -> tuple[int, int]:
@@ -153,22 +164,27 @@ class MultistartState(State):
         coarse = budget >= MIN_COARSE_BUDGET  # else too small to spend on approximations
         U = [qmc.Sobol(obj.dim, scramble=True, seed=r).random(n_samples) for r in self.rng.spawn(R)]
         fU = (yield coarse, np.concatenate(U)).reshape(R, n_samples)
-        starts = [pick_distinct(U[r], fU[r], n_starts, opt.spread) for r in range(R)]
+        starts = [U[r][pick_distinct(U[r], fU[r], n_starts, opt.spread)] for r in range(R)]
         es = BatchCMA(
             np.concatenate(starts), opt.sigma0, lam, tolfun=opt.coarse_tolfun, niche=opt.niche,
             groups=np.repeat(np.arange(R), [len(x) for x in starts]),
         )  # fmt: skip
         yield from self._run_batch(es, coarse, opt.coarse_iters, coarse_cap)
-        ends = [
-            pick_distinct(es.best_x[es.groups == r], es.best_f[es.groups == r], opt.polish,
-                          0.2 * opt.spread)
+        # a search that stopped on meeting a better one of its restart stands for that
+        # one: the polish candidates are the ends of those chains, once each, so that a
+        # stale copy of one basin does not take the place of another basin
+        root = meeting_root(es.met)
+        origin = np.concatenate([
+            (cand := np.unique(root[es.groups == r]))[
+                pick_distinct(es.best_x[cand], es.best_f[cand], opt.polish, 0.2 * opt.spread)
+            ]
             for r in range(R)
-        ]  # fmt: skip
-        group = np.repeat(np.arange(R), [len(e) for e in ends])
-        f_ends = yield False, np.concatenate(ends)
+        ])  # fmt: skip
+        group = es.groups[origin]
+        f_ends = yield False, es.best_x[origin]
         spent = np.bincount(es.groups, es.spent, R) + np.bincount(group, minlength=R)
         es2 = BatchCMA(
-            np.concatenate(ends), opt.polish_sigma, lam, niche=opt.polish_niche, groups=group
+            es.best_x[origin], opt.polish_sigma, lam, niche=opt.polish_niche, groups=group
         )
         yield from self._run_batch(es2, False, opt.polish_iters, budget - n_samples - spent)
         for r in range(R):
