@@ -2,10 +2,12 @@
 the best S_P known, the median gap and the median wall time per run, per seam.
 
 Seams: the built-in ones (default case) and the suite of `weldplace.seams.suite`; best
-values from `objective.best_known` (``benchmarks/best_known.py``). The target (issue #9):
-within 1 % in at least 95 % of 20 seeds on every seam, at most 10 s warm per run.
+values from `objective.best_known` (``benchmarks/best_known.py``). The robust default case
+(tolerance 2 mm / 0.2°, margins: issue #22) against its own best knowns, or with
+``--knife`` the knife edge (no tolerance, no margins) against those. The target (issues
+#9, #22): within 1 % in at least 95 % of 20 seeds on every seam, at most 10 s warm per run.
 
-    python benchmarks/bench_default.py [--seeds 20] [--method multistart] [--seams a,b]
+    python benchmarks/bench_default.py [--seeds 20] [--method multistart] [--seams a,b] [--knife]
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ import time
 
 import numpy as np
 
-from weldplace.objective.best_known import best_known_table, case_problem
+from weldplace.objective.best_known import best_known_table, case_problem, robust_best_known_table
 from weldplace.study.run import DEFAULT_METHOD, optimize_placement
 
 
@@ -25,17 +27,19 @@ def main() -> None:
     ap.add_argument("--method", default=DEFAULT_METHOD)
     ap.add_argument("--budget", type=int, default=None, help="default: the method's own")
     ap.add_argument("--seams", default=None, help="comma-separated; default: all with a best known")
+    ap.add_argument("--knife", action="store_true", help="the knife-edge case (no tolerance)")
     args = ap.parse_args()
-    table = best_known_table()
+    table = best_known_table() if args.knife else robust_best_known_table()
     names = args.seams.split(",") if args.seams else list(table)
-    print(f"method {args.method}, {args.seeds} seeds, budget {args.budget or 'default'}")
+    case = "knife edge" if args.knife else "robust default (2 mm / 0.2°, joint margin 2°)"
+    print(f"method {args.method}, {args.seeds} seeds, budget {args.budget or 'default'}, {case}")
     print(
         f"{'seam':14s} {'points':>6s} {'best known':>10s} {'within 1%':>9s} {'median gap':>10s} "
         f"{'worst gap':>9s} {'median s':>8s} {'max s':>6s} {'agree':>6s}"
     )
     ok_all = True
     for name in names:
-        problem = case_problem(name)
+        problem = case_problem(name, robust=not args.knife)
         optimize_placement(problem, args.method, 0, 1000)  # warm: compile and caches
         best = table[name]["S_P"]
         gaps, times, agree = [], [], []

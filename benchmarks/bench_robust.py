@@ -3,7 +3,9 @@
 For every built-in and suite seam: the default `optimize` (multistart, seed 0) on the
 robust default case (tolerance 2 mm / 0.2°, joint margin 2°), its wall time, then
 `objective.robust.sample_box` — 2,000 seeded placements uniform in its tolerance box —
-evaluated with the seam resampled at 1 mm. The target (issue #22): at least 99 % feasible
+evaluated with the seam resampled at 1 mm (`Seam.resample`: the path the robot moves, LIN
+between the searched seam's points; a seam regenerated at 1 mm would be another seam, its
+end tangents estimated over a shorter step). The target (issue #22): at least 99 % feasible
 on every seam, at most 10 s warm per run. ``--knife`` adds the knife-edge optimum (no
 tolerance, no margins) and its share under the same box: the price-of-robustness table of
 docs/robustness.md (``--markdown`` prints it as that table).
@@ -16,6 +18,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from dataclasses import replace
 
 import numpy as np
 
@@ -66,7 +69,8 @@ def main() -> None:
     print(f"{'seam':14s} {'points':>6s} {'S_P':>9s} {'mean S':>7s} {'feasible':>8s} "
           f"{'box share':>9s} {'time s':>7s}  binding")  # fmt: skip
     for name in args.seams.split(","):
-        check = case_problem(name, robust=True, spacing=CHECK_SPACING)
+        base = case_problem(name, robust=True)  # the seam as searched, LIN between its points
+        check = replace(base, seam=base.seam.resample(CHECK_SPACING))
         row = {"robust": one(name, True, check)}
         if args.knife:
             row["knife"] = one(name, False, check)

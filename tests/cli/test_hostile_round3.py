@@ -21,6 +21,7 @@ import weldplace as wp
 from tests.helpers import assert_clean_error
 from weldplace.cli.main import cli
 from weldplace.errors import InputError, WeldplaceError
+from weldplace.objective.spec import FIELDS
 
 PLACEMENT = ["--placement", "1.54", "0", "0.5645", "-0.47", "-35.67", "-18.2"]
 P = [1.54, 0.0, 0.5645, -0.47, -35.67, -18.2]
@@ -119,11 +120,13 @@ def test_spec_refuses_bad_values_naming_the_attribute(key, value):
         wp.spec(**{key: value})
     except InputError as exc:
         assert str(exc).startswith(f"{key}:") or "|F|" in str(exc), str(exc)
-    else:  # only values in range get through
+    else:  # only finite numbers within the field's declared range get through
+        f = next(f for f in FIELDS if f.attr == key)
         assert (key == "spacing_mm" and value is None) or (
             isinstance(value, float)
-            and key in ("torque_Nm", "max_step_deg", "spindle_rpm")
             and math.isfinite(value)
+            and (f.lo is None or value > f.lo or (value == f.lo and not f.lo_open))
+            and (f.hi is None or value < f.hi or (value == f.hi and not f.hi_open))
         ), (key, value)
 
 

@@ -11,7 +11,8 @@ from weldplace.errors import InputError, SeamError
 from weldplace.objective import problem as problem_module
 from weldplace.objective.spec import ProblemSpec
 
-SPEC = ProblemSpec(spacing_mm=20.0)
+#: the knife edge: `fitness` is then the lean path, ``evaluate(...).fitness`` bit for bit
+SPEC = ProblemSpec(spacing_mm=20.0, tolerance_mm=0.0, tolerance_deg=0.0)
 
 
 def _placements(k, seed=0):
@@ -61,6 +62,9 @@ def test_a_table_too_large_is_refused_before_allocation(monkeypatch):
     with pytest.raises(InputError, match=r"11 placements × \d+ seam points need .* GiB"):
         prob.evaluate(_placements(11))
     assert len(prob.fitness(_placements(11))) == 11  # the lean path needs no table
+    # the robust default's fitness keeps per-point tables, in blocks under the limit
+    robust = ProblemSpec(spacing_mm=20.0).build()
+    assert robust.robust and len(robust.fitness(_placements(11))) == 11
 
 
 def test_a_seam_too_large_is_refused_with_its_size():

@@ -14,7 +14,9 @@ from weldplace.objective.best_known import KNIFE_EDGE, best_known_table, case_pr
 from weldplace.objective.problem import Problem
 from weldplace.objective.robust import (
     RECOMMENDED_TOLERANCE,
+    VERTICES,
     box_samples,
+    half_widths,
     joint_allowance,
     sample_box,
     vertex_cell_violation,
@@ -43,11 +45,12 @@ def interior(problem):
 
 
 def test_defaults_are_robust_and_zero_is_the_bare_problem():
-    # this version: the tolerance is opt-in (0 by default), the recommended box 2 mm / 0.2°
-    assert (ProblemSpec().tolerance_mm, ProblemSpec().tolerance_deg) == (0.0, 0.0)
-    assert not ProblemSpec().build().robust
+    # issue #22: the default search is robust, 2 mm / 0.2° (all six variables), 2° margin
+    assert (ProblemSpec().tolerance_mm, ProblemSpec().tolerance_deg) == (2.0, 0.2)
+    assert ProblemSpec().build().robust
     assert RECOMMENDED_TOLERANCE == (2.0, 0.2)
-    spec = ProblemSpec(tolerance_mm=2.0, tolerance_deg=0.2)
+    assert not ProblemSpec(**KNIFE_EDGE).build().robust
+    spec = ProblemSpec()
     assert (spec.joint_margin_deg, spec.reach_margin_mm, spec.collision_margin_mm) == (2, 0, 10)
     for attr, opt in (("tolerance_mm", "--tolerance-position"), ("reach_margin_mm",
                       "--reach-margin"), ("tolerance_deg", "--tolerance-angle")):  # fmt: skip
@@ -112,6 +115,28 @@ def test_the_vertex_check_sees_the_keep_out():
     assert vertex_cell_violation(p.kernel_input, P[None], (0.0, 0.0))[0] == 0.0
     v = vertex_cell_violation(p.kernel_input, P[None], (0.002, 0.0))[0]
     assert v == pytest.approx(0.001, abs=1e-6)  # 2 mm in x less the 1 mm clearance
+
+
+def test_the_vertex_check_is_the_kernels_cell_violation_at_the_64_vertices():
+    """The vertex check skips seam points and a fixture that cannot come near the floor or
+    keep-out within the box; its value must still be the kernel's own cell violation
+    maximised over all 64 vertices, bit for bit: placements around the keep-out's edge and
+    the floor, some clear, some breaking it at a vertex only, some at themselves."""
+    p = Problem(load_robot(), curved_panel(spacing=0.020))
+    rng = np.random.default_rng(5)
+    P = np.column_stack([
+        rng.uniform(1.44, 1.50, 60), np.zeros(60), rng.uniform(0.25, 0.6, 60),
+        rng.uniform(-5, 5, 60), rng.uniform(-5, 5, 60), rng.uniform(-5, 5, 60),
+    ])  # fmt: skip
+    at_self = p.evaluate(P).cell_violation > 0.0
+    for tol in ((0.002, 0.2), (0.010, 1.0)):
+        got = vertex_cell_violation(p.kernel_input, P, tol)
+        corners = (P[:, None, :] + half_widths(tol) * VERTICES).reshape(-1, 6)
+        want = p.evaluate(corners).cell_violation.reshape(len(P), 64).max(axis=1)
+        np.testing.assert_array_equal(got, want)
+        # clear over the whole box; broken at a vertex only; broken at the placement itself
+        assert (got == 0.0).sum() >= 20 and ((got > 0.0) & ~at_self).sum() >= 3, tol
+        assert at_self.sum() >= 10
 
 
 def test_sample_box_counts_what_the_kernel_says(coarse_panel):

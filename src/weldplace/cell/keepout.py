@@ -17,7 +17,7 @@ def _turn(o, a, b):
 
 
 @njit(cache=True)
-def _hull_distance(pts, m):
+def hull_distance(pts, m):
     """Distance [m] from the origin to the convex hull of the first ``m`` 2-D points."""
     P = np.empty((m, 2))  # the points by x + 1e-9·y, insertion-sorted (m ≤ 32: numba's
     key = np.empty(m)  # argsort compiles a quicksort, 15 % of the kernel's compile time)
@@ -106,7 +106,7 @@ def box_axis_distance(corners, height):
                     m += 1
     if m == 0:
         return np.inf
-    return _hull_distance(verts, m)
+    return hull_distance(verts, m)
 
 
 @njit(cache=True)

@@ -14,7 +14,6 @@ from functools import cache
 from pathlib import Path
 
 from weldplace.objective.problem import Problem
-from weldplace.objective.robust import RECOMMENDED_TOLERANCE
 from weldplace.objective.spec import ProblemSpec, with_joint_margin
 from weldplace.robot.model import DEFAULT_ROBOT, load_robot
 from weldplace.seams.builtin import BUILTIN_SEAMS
@@ -39,19 +38,18 @@ KNIFE_EDGE = {"tolerance_mm": 0.0, "tolerance_deg": 0.0, "joint_margin_deg": 0.0
 def case_problem(name: str, robust: bool = False, spacing: float | None = None) -> Problem:
     """The case a best-known value belongs to: a built-in seam with every other setting at
     its default, or a suite seam on the default robot, force and cell. ``robust``: with the
-    recommended tolerance (`robust.RECOMMENDED_TOLERANCE`, 2 mm and 0.2°: the default
-    tolerance is off in this version) and the default margins, else the knife edge
+    default tolerance (2 mm and 0.2°) and margins, else the knife edge
     (`KNIFE_EDGE`: the values `best_known_table` holds, checked at the seam points only, as
     the table was made before the check between the points). ``spacing`` [m] resamples the
     seam (None: its own)."""
-    mm_deg = RECOMMENDED_TOLERANCE  # the default tolerance is off in this version
-    knife = dict(tolerance_mm=mm_deg[0], tolerance_deg=mm_deg[1]) if robust else KNIFE_EDGE
+    knife = {} if robust else KNIFE_EDGE
     if name in BUILTIN_SEAMS:
         mm = None if spacing is None else 1e3 * spacing
         problem = ProblemSpec(seam=name, spacing_mm=mm, **knife).build()
     else:
         seam = SUITE[name]() if spacing is None else SUITE[name](spacing=spacing)
         margin = ProblemSpec.joint_margin_deg if robust else 0.0
+        mm_deg = (ProblemSpec.tolerance_mm, ProblemSpec.tolerance_deg)
         tol = (1e-3 * mm_deg[0], mm_deg[1]) if robust else (0, 0)
         problem = Problem(with_joint_margin(load_robot(DEFAULT_ROBOT), margin), seam, tolerance=tol)
     return problem if robust else replace(problem, check_between=False)

@@ -390,9 +390,10 @@ class Problem:
     def _robust(self, P: np.ndarray):
         """Deb's scalar and robust feasibility of ``P (m, 6)``: a placement feasible at itself
         but not over its tolerance box (`robust.robust_violation`) gets 1 + that violation.
-        In blocks of placements whose per-point results stay under `CHUNK_BYTES`."""
+        In blocks of placements whose per-point results stay under `CHUNK_BYTES` (and the
+        table limit `MAX_TABLE_BYTES`)."""
         f, ok = np.empty(len(P)), np.zeros(len(P), bool)
-        block = max(1, CHUNK_BYTES // (self.seam.n * POINT_BYTES))
+        block = max(1, min(CHUNK_BYTES, MAX_TABLE_BYTES) // (self.seam.n * POINT_BYTES))
         for a in range(0, len(P), block):
             ev = self.evaluate(P[a : a + block], deflection=self.objective == DEVIATION)
             fb = ev.objective_fitness(self.objective)

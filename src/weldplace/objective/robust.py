@@ -20,7 +20,7 @@ from dataclasses import replace
 import numpy as np
 from numba import prange
 
-from weldplace.cell.keepout import cell_violation
+from weldplace.cell.keepout import box_corners, cell_violation, hull_distance
 from weldplace.cell.meshcell import workpiece_mesh_violation
 from weldplace.cell.meshgrid import mesh_intrusion
 from weldplace.cell.obstacles import obstacle_intrusions
@@ -33,13 +33,12 @@ from weldplace.tolerances import CELL_TOL
 
 #: Deb's weight of a metre of cell intrusion (as `objective.problem.CELL_WEIGHT`)
 CELL_WEIGHT = 100.0
-#: default placement tolerance in the search: position [mm] and angle [°]. Off (the paper's
-#: knife edge) in this version: the robust search costs about 2.5× the time (issue #23 is
-#: to make it cheap); `RECOMMENDED_TOLERANCE` is what `evaluate --tolerance` samples then
-DEFAULT_TOLERANCE_MM = 0.0
-DEFAULT_TOLERANCE_DEG = 0.0
-#: the tolerance a cell should ask for (issue #22, SPEC §13): 2 mm and 0.2°
-RECOMMENDED_TOLERANCE = (2.0, 0.2)
+#: default placement tolerance in the search: position [mm] and angle [°] (issue #22, SPEC
+#: §13). Zero gives the paper's knife edge (`best_known.KNIFE_EDGE`)
+DEFAULT_TOLERANCE_MM = 2.0
+DEFAULT_TOLERANCE_DEG = 0.2
+#: the tolerance `evaluate --tolerance` samples by default: the default one
+RECOMMENDED_TOLERANCE = (DEFAULT_TOLERANCE_MM, DEFAULT_TOLERANCE_DEG)
 #: default joint-limit margin [°]
 DEFAULT_JOINT_MARGIN_DEG = 2.0
 #: the first-order joint allowance is taken this many times: a cushion for the curvature
@@ -171,40 +170,100 @@ def _allowance(P, q, pts, h, alpha, a, d, offset, base):
     return out
 
 
+@njit(cache=True)
+def _near_cell(R, tw, seam, radius, height, dp, rot, keep):
+    """Which parts of the fixture and seam may break the floor or keep-out anywhere in a
+    tolerance box: ``keep[i]`` for seam point i, the return value for the fixture box.
+
+    At the placement ``(R, tw)`` a point at ``s`` in the workpiece frame moves by at most
+    ``dp + rot·|s|`` [m] over the box (``dp`` the translation's length, ``rot`` [rad] the
+    sum of the three angle half-widths, which bounds the angle of the rotation between the
+    placement's orientation and any in its box). A point or box farther than that from the floor and the
+    keep-out cylinder cannot break either there, so leaving it out changes no vertex's
+    violation (both are maxima, clipped at 0). Returns the number of points kept."""
+    n = seam.shape[1]
+    slack = 1e-9
+    kept = 0
+    for i in range(n):
+        s0, s1, s2 = seam[9, i], seam[10, i], seam[11, i]
+        move = dp + rot * math.sqrt(s0 * s0 + s1 * s1 + s2 * s2) + slack
+        x = R[0, 0] * s0 + R[0, 1] * s1 + R[0, 2] * s2 + tw[0]
+        y = R[1, 0] * s0 + R[1, 1] * s1 + R[1, 2] * s2 + tw[1]
+        z = R[2, 0] * s0 + R[2, 1] * s1 + R[2, 2] * s2 + tw[2]
+        keep[i] = z < move or (z - move <= height and math.sqrt(x * x + y * y) - move < radius)
+        kept += keep[i]
+    return kept
+
+
+@njit(cache=True)
+def _box_near_cell(R, tw, box, radius, height, dp, rot):
+    """Whether the fixture box at ``(R, tw)`` may break the floor or keep-out anywhere in
+    the tolerance box (`_near_cell`'s bound, with the farthest corner's ``|s|``; the box's
+    horizontal distance to the axis over its whole height, a 1-Lipschitz lower bound of
+    `box_axis_distance`)."""
+    corners = box_corners(R, tw, box)
+    far, zmin = 0.0, np.inf
+    flat = np.empty((8, 2))
+    for c in range(8):
+        b0, b1, b2 = box[c & 1, 0], box[(c >> 1) & 1, 1], box[(c >> 2) & 1, 2]
+        far = max(far, math.sqrt(b0 * b0 + b1 * b1 + b2 * b2))
+        zmin = min(zmin, corners[c, 2])
+        flat[c, 0], flat[c, 1] = corners[c, 0], corners[c, 1]
+    move = dp + rot * far + 1e-9
+    return zmin < move or (zmin - move <= height and hull_distance(flat, 8) - move < radius)
+
+
 @njit(cache=True, parallel=True)
 def _vertex_cell(P, h, vertices, seam, box, has_box, radius, height, boxes, cyls, meshes,
                  mesh_values, mesh_vertices):  # fmt: skip
     """``(m,)`` the largest cell violation [m] (`cell.keepout.cell_violation` plus the
     obstacles' intrusions, the base meshes' (`cell.meshgrid.mesh_intrusion`) and the
     workpiece meshes' (`cell.meshcell.workpiece_mesh_violation`), as the kernel sums them)
-    over the vertices of each placement's tolerance box."""
+    over the vertices of each placement's tolerance box (the seam's segments against the
+    keep-out, `between.seam_keepout`, are checked at the placement only).
+
+    Without obstacles and meshes only the seam points and fixture that may come near the
+    floor or keep-out within the box (`_near_cell`) are checked at the vertices: the same
+    value, far fewer points."""
     m, n, nv = P.shape[0], seam.shape[1], vertices.shape[0]
     out = np.zeros(m)
     deg = math.pi / 180.0
+    bare = boxes.shape[0] == 0 and cyls.shape[0] == 0 and meshes.shape[0] == 0
+    dp = math.sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2])  # the vertices are ±1 (VERTICES)
+    rot = (abs(h[3]) + abs(h[4]) + abs(h[5])) * deg
     for t in prange(m):
-        pts = np.empty((n, 3))
-        intr = np.empty(boxes.shape[0] + cyls.shape[0])
-        X = np.empty(6)
         R = np.empty((3, 3))
         tw = np.empty(3)
+        n_use, box_on = n, has_box
+        if not bare:
+            idx = np.arange(n)
+        else:
+            _rotation(P[t], R)
+            for k in range(3):
+                tw[k] = P[t, k]
+            keep = np.empty(n, np.bool_)
+            n_use = _near_cell(R, tw, seam, radius, height, dp, rot, keep)
+            idx = np.flatnonzero(keep)
+            box_on = has_box and _box_near_cell(R, tw, box, radius, height, dp, rot)
+            if n_use == 0 and not box_on:
+                continue  # nothing can reach the floor or keep-out: 0 at every vertex
+        pts = np.empty((n_use, 3))
+        intr = np.empty(boxes.shape[0] + cyls.shape[0])
+        X = np.empty(6)
         worst = 0.0
         for v in range(nv):
             for k in range(6):
                 X[k] = P[t, k] + vertices[v, k] * h[k]
-            ca, sa = math.cos(X[3] * deg), math.sin(X[3] * deg)
-            cb, sb = math.cos(X[4] * deg), math.sin(X[4] * deg)
-            cc, sc = math.cos(X[5] * deg), math.sin(X[5] * deg)
-            R[0, 0], R[0, 1], R[0, 2] = ca * cb, ca * sb * sc - sa * cc, ca * sb * cc + sa * sc
-            R[1, 0], R[1, 1], R[1, 2] = sa * cb, sa * sb * sc + ca * cc, sa * sb * cc - ca * sc
-            R[2, 0], R[2, 1], R[2, 2] = -sb, cb * sc, cb * cc
+            _rotation(X, R)
             for k in range(3):
                 tw[k] = X[k]
-            for i in range(n):
+            for u in range(n_use):
+                i = idx[u]
                 for k in range(3):
-                    pts[i, k] = (
+                    pts[u, k] = (
                         R[k, 0] * seam[9, i] + R[k, 1] * seam[10, i] + R[k, 2] * seam[11, i] + tw[k]
                     )
-            c = cell_violation(R, tw, box, has_box, pts, radius, height)
+            c = cell_violation(R, tw, box, box_on, pts, radius, height)
             if intr.shape[0] > 0:
                 obstacle_intrusions(R, tw, box, has_box, pts, boxes, cyls, intr)
                 c += intr.sum()
@@ -215,6 +274,18 @@ def _vertex_cell(P, h, vertices, seam, box, has_box, radius, height, boxes, cyls
             worst = max(worst, c)
         out[t] = worst
     return out
+
+
+@njit(cache=True)
+def _rotation(X, R):
+    """``R`` ← the rotation Rz(A) Ry(B) Rx(C) of the placement ``X`` (A, B, C in °)."""
+    deg = math.pi / 180.0
+    ca, sa = math.cos(X[3] * deg), math.sin(X[3] * deg)
+    cb, sb = math.cos(X[4] * deg), math.sin(X[4] * deg)
+    cc, sc = math.cos(X[5] * deg), math.sin(X[5] * deg)
+    R[0, 0], R[0, 1], R[0, 2] = ca * cb, ca * sb * sc - sa * cc, ca * sb * cc + sa * sc
+    R[1, 0], R[1, 1], R[1, 2] = sa * cb, sa * sb * sc + ca * cc, sa * sb * cc - ca * sc
+    R[2, 0], R[2, 1], R[2, 2] = -sb, cb * sc, cb * cc
 
 
 def vertex_cell_violation(inp, P, tolerance) -> np.ndarray:

@@ -184,10 +184,9 @@ FIELDS: tuple[Field, ...] = (
           0.0, 180.0, lo_open=True),
     Field("placement", "tolerance_mm", "tolerance_mm", "float", DEFAULT_TOLERANCE_MM,
           "placement tolerance, position: a placement counts as feasible only if every "
-          "placement within ± this of its x, y, z (the fixed ones included) is (0, the "
-          "default in this version: the paper's knife edge; 2 mm recommended, the search "
-          "then takes about 2.5× as long)", "mm", 0.0, 100.0, option="--tolerance-position",
-          param="tolerance_position", metavar="MM"),
+          "placement within ± this of its x, y, z (the fixed ones included) is (0 with "
+          "--tolerance-angle 0 and --joint-margin 0: the paper's knife edge)", "mm", 0.0,
+          100.0, option="--tolerance-position", param="tolerance_position", metavar="MM"),
     Field("placement", "tolerance_deg", "tolerance_deg", "float", DEFAULT_TOLERANCE_DEG,
           "placement tolerance, angle: the same within ± this of A, B, C", "°", 0.0, 10.0,
           option="--tolerance-angle", param="tolerance_angle", metavar="DEG"),
