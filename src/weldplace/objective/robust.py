@@ -27,6 +27,7 @@ from weldplace.cell.obstacles import obstacle_intrusions
 from weldplace.errors import InputError
 from weldplace.jitcache import njit
 from weldplace.objective.codes import Failure
+from weldplace.objective.kernel import placement_rotation
 from weldplace.robot.ik import CONFIGURATIONS
 from weldplace.robot.model import Robot
 from weldplace.tolerances import CELL_TOL
@@ -178,9 +179,9 @@ def _near_cell(R, tw, seam, radius, height, dp, rot, keep):
     At the placement ``(R, tw)`` a point at ``s`` in the workpiece frame moves by at most
     ``dp + rot·|s|`` [m] over the box (``dp`` the translation's length, ``rot`` [rad] the
     sum of the three angle half-widths, which bounds the angle of the rotation between the
-    placement's orientation and any in its box). A point or box farther than that from the floor and the
-    keep-out cylinder cannot break either there, so leaving it out changes no vertex's
-    violation (both are maxima, clipped at 0). Returns the number of points kept."""
+    placement's orientation and any in its box). A point or box farther than that from the
+    floor and the keep-out cylinder cannot break either there, so leaving it out changes no
+    vertex's violation (both are maxima, clipped at 0). Returns the number of points kept."""
     n = seam.shape[1]
     slack = 1e-9
     kept = 0
@@ -232,15 +233,11 @@ def _vertex_cell(P, h, vertices, seam, box, has_box, radius, height, boxes, cyls
     dp = math.sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2])  # the vertices are ±1 (VERTICES)
     rot = (abs(h[3]) + abs(h[4]) + abs(h[5])) * deg
     for t in prange(m):
-        R = np.empty((3, 3))
-        tw = np.empty(3)
+        R, tw = placement_rotation(P[t])
         n_use, box_on = n, has_box
         if not bare:
             idx = np.arange(n)
         else:
-            _rotation(P[t], R)
-            for k in range(3):
-                tw[k] = P[t, k]
             keep = np.empty(n, np.bool_)
             n_use = _near_cell(R, tw, seam, radius, height, dp, rot, keep)
             idx = np.flatnonzero(keep)
@@ -254,9 +251,7 @@ def _vertex_cell(P, h, vertices, seam, box, has_box, radius, height, boxes, cyls
         for v in range(nv):
             for k in range(6):
                 X[k] = P[t, k] + vertices[v, k] * h[k]
-            _rotation(X, R)
-            for k in range(3):
-                tw[k] = X[k]
+            R, tw = placement_rotation(X)
             for u in range(n_use):
                 i = idx[u]
                 for k in range(3):
@@ -274,18 +269,6 @@ def _vertex_cell(P, h, vertices, seam, box, has_box, radius, height, boxes, cyls
             worst = max(worst, c)
         out[t] = worst
     return out
-
-
-@njit(cache=True)
-def _rotation(X, R):
-    """``R`` ← the rotation Rz(A) Ry(B) Rx(C) of the placement ``X`` (A, B, C in °)."""
-    deg = math.pi / 180.0
-    ca, sa = math.cos(X[3] * deg), math.sin(X[3] * deg)
-    cb, sb = math.cos(X[4] * deg), math.sin(X[4] * deg)
-    cc, sc = math.cos(X[5] * deg), math.sin(X[5] * deg)
-    R[0, 0], R[0, 1], R[0, 2] = ca * cb, ca * sb * sc - sa * cc, ca * sb * cc + sa * sc
-    R[1, 0], R[1, 1], R[1, 2] = sa * cb, sa * sb * sc + ca * cc, sa * sb * cc - ca * sc
-    R[2, 0], R[2, 1], R[2, 2] = -sb, cb * sc, cb * cc
 
 
 def vertex_cell_violation(inp, P, tolerance) -> np.ndarray:
