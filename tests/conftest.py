@@ -14,43 +14,54 @@ def _xdist_workers(config) -> int:
     return int(n or 0)
 
 
+def _placements(name: str):
+    """Three placements for seam ``name``: its best known (feasible: every path runs), one
+    near it and one far."""
+    import numpy as np
+
+    from weldplace.objective.best_known import best_known_table
+
+    P = np.array([best_known_table()[name]["placement"]])
+    return np.vstack([P, P + np.array([0.05, 0.0, 0.02, 1.0, -1.0, 2.0]), np.zeros(6)])
+
+
 def _warm_kernel() -> float:
     """The kernel (objective/kernel.py `evaluate_batch`, with cell/*, objective/between and
     robot/exact_ik compiled into it) on the lean and the per-point path, the robust check
-    (objective/robust.py) and the resonance constraint, on a short seam."""
-    import numpy as np
-
-    from weldplace.objective.best_known import best_known_table, case_problem
+    (objective/robust.py: its vertex check shares callees with the kernel) and the
+    resonance constraint (robot/eigen.py: compiled by `_warm_rest` while the kernel
+    compiles, loaded here), on a short seam."""
+    from weldplace.objective.best_known import case_problem
     from weldplace.objective.robust import vertex_cell_violation
     from weldplace.objective.spec import ProblemSpec
 
     t0 = time.perf_counter()
     name = "straight"
-    P = np.array([best_known_table()[name]["placement"]])  # feasible: every path runs
-    P2 = np.vstack([P, P + np.array([0.05, 0.0, 0.02, 1.0, -1.0, 2.0]), np.zeros(6)])
+    P2 = _placements(name)
     problem = ProblemSpec(seam=name, spacing_mm=60.0).build()  # cell, between, tolerance
     problem.evaluate(P2)
     problem.fitness(P2)
     problem.robust_feasible(P2)
     case_problem(name, spacing=0.06).evaluate(P2)  # knife edge: no between, no tolerance
-    # the other objective and the resonance constraint (robot/eigen.py, also in _warm_rest)
-    spec = ProblemSpec(
+    spec = ProblemSpec(  # the other objective and the resonance constraint
         seam=name, spacing_mm=60.0, min_frequency_margin_pct=5.0, objective="deviation"
     )
     spec.build().fitness(P2)
-    vertex_cell_violation(problem.kernel_input, P2, problem.tolerance)  # robust.py
+    vertex_cell_violation(problem.kernel_input, P2, problem.tolerance)
     return time.perf_counter() - t0
 
 
 def _warm_rest() -> float:
-    """The compiled code outside the kernel: robot/eigen.py, positioner/ladder.py,
-    cell/meshbuild.py, cell/meshgrid.py and robust.py's joint allowance (no callee shared
-    with the kernel)."""
+    """The compiled code outside the kernel: robot/eigen.py (its resonance constraint
+    first: `_warm_kernel` loads it after ~4 min of compiling the kernel, cold),
+    positioner/ladder.py, cell/meshbuild.py, cell/meshgrid.py and robust.py's joint
+    allowance (no callee shared with the kernel)."""
     import numpy as np
     import trimesh
 
     from weldplace.cell.meshbuild import mesh_grid
     from weldplace.cell.meshgrid import capsule_clearance, distances
+    from weldplace.objective.resonance import frequency_violation
     from weldplace.objective.robust import joint_allowance
     from weldplace.positioner.ladder import explicit_dp, grid_dp, window_max
     from weldplace.robot.eigen import generalized_eigvalsh
@@ -58,6 +69,7 @@ def _warm_rest() -> float:
 
     t0 = time.perf_counter()
     robot = load_robot("fsw-heavy")
+    frequency_violation(robot, np.full((2, 3, 6), 0.3), np.ones(2, bool), 1000.0, 5.0)
     natural_frequencies(robot, np.zeros((2, 6)))
     generalized_eigvalsh(np.tile(2.0 * np.eye(6), (2, 1, 1)), np.tile(np.eye(6), (2, 1, 1)))
     q = np.full((2, 3, 6), 0.3)

@@ -85,8 +85,10 @@ prob = replace(ProblemSpec(spacing_mm=0.00079, joint_margin_deg=0.0).build(), ch
 assert prob.n_points == 1_000_001
 ev = prob.evaluate(np.array([1.54, 0, 0.5645, -0.47, -35.67, -18.2]))
 assert ev.feasible[0] and ev.S_P[0] > 3e6
-run = optimize_placement(prob, "de", 0, 40)  # a population of 150: 13 GiB in one call
-assert run.result.nfev == 40
+# 16 placements of a population of 150: 2.2 GiB of per-point rows in one call (13 GiB for
+# all 150), so the peak below holds only if the kernel is called in chunks
+run = optimize_placement(prob, "de", 0, 16)
+assert run.result.nfev == 16
 """
 
 

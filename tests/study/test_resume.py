@@ -96,7 +96,8 @@ def test_results_follow_the_umask(tmp_path):
 def _study_process(out: Path):
     """A long study in its own process group; the group is killed on the way out, so a
     failed check leaves no study running (it would load the machine for minutes)."""
-    args = ["study", "--methods", "pso", "--runs", "8", "--budget", "15000", "--spacing", "2"]
+    args = ["study", "--methods", "pso", "--runs", "8", "--budget", "6000", "--spacing", "2"]
+    args += ["--tolerance-position", "0", "--tolerance-angle", "0"]  # runs of seconds
     proc = subprocess.Popen(
         [sys.executable, "-m", "weldplace", *args, "--jobs", "2", "--out", str(out)],
         stdout=subprocess.PIPE,

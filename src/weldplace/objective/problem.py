@@ -314,13 +314,20 @@ class Problem:
         Without ``deflection`` the kernel skips the deflection (docs/model.md §9): the
         deviation fields are NaN, everything else is the same to the bit.
         """
+        return self._evaluate(P, keep_points, deflection, keep_points)
+
+    def _evaluate(
+        self, P: np.ndarray, keep_points: bool, deflection: bool, point_fields: bool
+    ) -> Evaluation:
+        """`evaluate`; with ``keep_points`` but not ``point_fields``, of the per-point
+        fields only ``q`` (what the robust check reads: no copies of the others)."""
         P = np.ascontiguousarray(np.atleast_2d(np.asarray(P, dtype=float)))
         if P.ndim != 2 or P.shape[1] != 6:
             raise InputError(f"placements must have shape (m, 6), got {P.shape}")
         if not np.all(np.isfinite(P)):
             raise InputError("placements must be finite numbers")
         out = layout.allocate(len(P), self.seam.n, self._rows(len(P), keep_points))
-        if keep_points and not deflection:
+        if point_fields and not deflection:
             out.deviation.fill(np.nan)  # the kernel leaves it unwritten; the lean path drops it
         freq = (np.zeros(len(P), np.int64), np.zeros(len(P)))
         self._kernel(P, out, keep_points, freq, deflection)
@@ -332,7 +339,10 @@ class Problem:
             0.0,
             n_fail + out.excess + CELL_WEIGHT * np.where(cell_bad, cellv, 0.0) + freq[0] + freq[1],
         )
-        if keep_points:
+        points = dict.fromkeys(POINT_FIELDS)
+        if keep_points and not point_fields:
+            points["q"] = out.q
+        elif keep_points:
             ind = {name: out.indices[..., k] for k, name in enumerate(layout.INDEX_ROWS)}
             points = {"q": out.q, "L_e": ind["L_e"], "L_a2": ind["L_a2"], "L_a3": ind["L_a3"]}
             points |= {"S": ind["S"], "reason": out.code, "reason_joint": out.joint}
@@ -342,8 +352,6 @@ class Problem:
                 "deviation_norm_mm": 1e3 * out.deviation[..., 3],
                 "tilt_error_deg": np.rad2deg(out.deviation[..., 4]),
             }
-        else:
-            points = dict.fromkeys(POINT_FIELDS)
         return Evaluation(
             S_P=out.S_P,
             feasible=feasible,
@@ -395,7 +403,7 @@ class Problem:
         f, ok = np.empty(len(P)), np.zeros(len(P), bool)
         block = max(1, min(CHUNK_BYTES, MAX_TABLE_BYTES) // (self.seam.n * POINT_BYTES))
         for a in range(0, len(P), block):
-            ev = self.evaluate(P[a : a + block], deflection=self.objective == DEVIATION)
+            ev = self._evaluate(P[a : a + block], True, self.objective == DEVIATION, False)
             fb = ev.objective_fitness(self.objective)
             good = np.flatnonzero(ev.feasible)
             if good.size:

@@ -28,7 +28,6 @@ the budget.
 from __future__ import annotations
 
 import numpy as np
-from scipy.stats import qmc
 
 from weldplace.optimize.base import DONE, RESTART_BEST, Objective, Optimizer, State
 from weldplace.optimize.cmaes_batch import BatchCMA
@@ -162,6 +161,8 @@ class MultistartState(State):
         coarse_cap = max(int(0.75 * budget) - n_samples, lam)
         n_starts = max(min(opt.starts, coarse_cap // (20 * lam)), 1)
         coarse = budget >= MIN_COARSE_BUDGET  # else too small to spend on approximations
+        from scipy.stats import qmc  # here: scipy.stats takes ~1 s to import, every command
+
         U = [qmc.Sobol(obj.dim, scramble=True, seed=r).random(n_samples) for r in self.rng.spawn(R)]
         fU = (yield coarse, np.concatenate(U)).reshape(R, n_samples)
         starts = [U[r][pick_distinct(U[r], fU[r], n_starts, opt.spread)] for r in range(R)]

@@ -94,9 +94,10 @@ class Figures:
         self._pending: list[tuple[Path, bytes]] = []
 
     def __call__(self, fig, alt: str, name: str) -> str:
-        for ext, data in figure_bytes(fig).items():
+        rendered = figure_bytes(fig)
+        for ext, data in rendered.items():
             self._pending.append((self.folder / f"{name}.{ext}", data))
-        return embed(fig, alt)
+        return png_figure(rendered["png"], alt)  # the PNG kept is the one shown
 
     def write(self) -> list[str]:
         if self._pending:

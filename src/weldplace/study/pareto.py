@@ -17,7 +17,6 @@ from pymoo.algorithms.moo.nsga2 import NSGA2
 from pymoo.config import Config
 from pymoo.core.problem import Problem as MooProblem
 from pymoo.optimize import minimize
-from scipy.stats import spearmanr
 
 from weldplace.errors import RunError
 from weldplace.objective.problem import DEVIATION, STABILITY, Problem
@@ -136,6 +135,8 @@ def pareto_front(
     F, P = F[nd], P[nd]
     _, keep = np.unique(np.round(F, 12), axis=0, return_index=True)
     order = keep[np.argsort(F[keep, 0])]
+    from scipy.stats import spearmanr  # here: scipy.stats takes ~1 s to import
+
     rho, p = spearmanr(s_S, s_dev) if len(s_S) > 2 else (np.nan, np.nan)
     note = None
     if len(s_S) <= 2:
