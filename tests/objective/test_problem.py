@@ -107,7 +107,7 @@ def test_the_coarse_problem_is_the_seam_thinned_without_the_neighbourhood_checks
     """`Problem.coarse`: ``count`` of the points, ends kept, the joint-step limit grown with
     the gap (capped at 120°), the check between the points and the tolerance box off; the
     same problem otherwise, so a coarse evaluation at the seam's own points is the full
-    one's."""
+    one's; a seam of ``count`` points or fewer is kept whole, its checks off as well."""
     assert problem.check_between
     c = problem.coarse(16)
     assert c.n_points == 16 and not c.check_between and not c.robust
@@ -115,7 +115,9 @@ def test_the_coarse_problem_is_the_seam_thinned_without_the_neighbourhood_checks
     np.testing.assert_array_equal(c.seam.points[[0, -1]], problem.seam.points[[0, -1]])
     gap = (problem.n_points - 1) / 15
     assert c.max_step_deg == pytest.approx(min(problem.max_step_deg * gap, 120.0))
-    assert problem.coarse(problem.n_points) is problem
+    whole = problem.coarse(problem.n_points)  # a short seam: whole, the checks off as well
+    assert whole.seam is problem.seam and not whole.check_between and not whole.robust
+    assert whole.max_step_deg == problem.max_step_deg
     full_no_between = type(problem)(problem.robot, c.seam, check_between=False,
                                     max_step_deg=c.max_step_deg)  # fmt: skip
     X = np.array([GOOD, [1.6, 0.0, 0.5, 5.0, -30.0, -20.0]])

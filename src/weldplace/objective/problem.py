@@ -293,10 +293,11 @@ class Problem:
         differences means little at a coarse seam's gaps) and the tolerance box (feasibility
         at the placement itself, `nominal`) —: the full seam has them, and on the seams
         measured the search ends at the same optimum 1.5–2.4× sooner (docs/optimizers.md).
-        Feasibility and S_P of the coarse problem only approximate the full one.
+        Feasibility and S_P of the coarse problem only approximate the full one. A seam of
+        ``count`` points or fewer is kept whole, with those checks off as well.
         """
         if count >= self.seam.n:
-            return self
+            return replace(self, check_between=False, tolerance=(0.0, 0.0))
         seam = self.seam.subsample(count)
         gap = (self.seam.n - 1) / (seam.n - 1)
         step = min(self.max_step_deg * gap, 120.0)

@@ -111,14 +111,15 @@ def _allowance(P, q, pts, h, alpha, a, d, offset, base):
             for j in range(6):
                 th = q[t, i, j] + offset[j]
                 ct, st = math.cos(th), math.sin(th)
-                # U = T · A_j with A_j = Rx(α) Tx(a) Rz(θ) Tz(d) (Eq. 1), column by column
-                for r in range(4):
+                # U = T · A_j with A_j = Rx(α) Tx(a) Rz(θ) Tz(d) (Eq. 1), column by column;
+                # rows 0-2 only (row r of U takes row r of T; the last stays 0 0 0 1)
+                for r in range(3):
                     t0, t1, t2, t3 = T[r, 0], T[r, 1], T[r, 2], T[r, 3]
                     U[r, 0] = t0 * ct + t1 * st * cal[j] + t2 * st * sal[j]
                     U[r, 1] = -t0 * st + t1 * ct * cal[j] + t2 * ct * sal[j]
                     U[r, 2] = -t1 * sal[j] + t2 * cal[j]
                     U[r, 3] = t0 * a[j] - t1 * sal[j] * d[j] + t2 * cal[j] * d[j] + t3
-                for r in range(4):
+                for r in range(3):
                     for c in range(4):
                         T[r, c] = U[r, c]
                 for k in range(3):
@@ -140,7 +141,9 @@ def _allowance(P, q, pts, h, alpha, a, d, offset, base):
                 M[2, 9 + k] = wx * arm[1] - wy * arm[0]
                 M[3, 9 + k], M[4, 9 + k], M[5, 9 + k] = wx, wy, wz
             singular = False
-            for c in range(6):  # Gauss-Jordan with partial pivoting
+            # Gauss-Jordan with partial pivoting; after pivot c only the columns right of it
+            # are read again, so the row operations skip columns 0..c (the same values)
+            for c in range(6):
                 piv = c
                 for r in range(c + 1, 6):
                     if abs(M[r, c]) > abs(M[piv, c]):
@@ -149,16 +152,16 @@ def _allowance(P, q, pts, h, alpha, a, d, offset, base):
                     singular = True
                     break
                 if piv != c:
-                    for k in range(12):
+                    for k in range(c, 12):
                         M[c, k], M[piv, k] = M[piv, k], M[c, k]
                 inv = 1.0 / M[c, c]
-                for k in range(12):
+                for k in range(c + 1, 12):
                     M[c, k] *= inv
                 for r in range(6):
                     if r != c:
                         f = M[r, c]
                         if f != 0.0:
-                            for k in range(12):
+                            for k in range(c + 1, 12):
                                 M[r, k] -= f * M[c, k]
             for j in range(6):
                 if singular:

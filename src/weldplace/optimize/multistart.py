@@ -96,6 +96,7 @@ class Multistart(Optimizer):
         spread: float = 0.1,
         coarse_tolfun: float = 1e-4,
         niche: float = 0.02,
+        polish_tolfun: float = 1e-5,
         polish_niche: float = 0.005,
     ):
         self.restarts = restarts
@@ -111,6 +112,7 @@ class Multistart(Optimizer):
         self.spread = spread
         self.coarse_tolfun = coarse_tolfun
         self.niche = niche
+        self.polish_tolfun = polish_tolfun
         self.polish_niche = polish_niche
 
     def start(self, obj: Objective, rng: np.random.Generator) -> State:
@@ -185,8 +187,9 @@ class MultistartState(State):
         f_ends = yield False, es.best_x[origin]
         spent = np.bincount(es.groups, es.spent, R) + np.bincount(group, minlength=R)
         es2 = BatchCMA(
-            es.best_x[origin], opt.polish_sigma, lam, niche=opt.polish_niche, groups=group
-        )
+            es.best_x[origin], opt.polish_sigma, lam, tolfun=opt.polish_tolfun,
+            niche=opt.polish_niche, groups=group,
+        )  # fmt: skip
         yield from self._run_batch(es2, False, opt.polish_iters, budget - n_samples - spent)
         for r in range(R):
             mine = group == r

@@ -286,6 +286,15 @@ register(
         1.0,
     ),
     Setting(
+        "polish_tolfun",
+        float,
+        1e-5,
+        "a polish stops when its best improves by less than this (relative) over "
+        "10 + 30 d / λ iterations",
+        0.0,
+        1.0,
+    ),
+    Setting(
         "polish_niche",
         float,
         0.005,
