@@ -5,11 +5,14 @@ time per run, on four parts of 2-4 seams each (docs/multiseam.md).
 The parts are case files under ``benchmarks/data/multiseam/`` (their seam CSVs beside
 them, every seam at 20 mm spacing), written by ``--write``: a panel's three edges, a
 square panel's four edges, a stiffener's two fillets, a girth and a longitudinal seam on
-a cylinder. Their best knowns are in ``best_known.json`` there (as `objective.best_known`
-stores the single seams'): ``--best-known`` runs multistart with 4 × the default budget
-on seeds 100-102; where there is none yet, or a benchmark seed beats it, that seed's
-result becomes the best known (``found_by`` says which). The target (issue #26): within
-1 % in at least 95 % of 20 seeds, at most 15 s warm per run.
+a cylinder. The parts run as their case files say: the robust default (tolerance 2 mm /
+0.2°, joint margin 2°, issue #22). Their best knowns are in ``best_known.json`` there (as
+`objective.best_known` stores the single seams'; ``case`` says which case): ``--best-known``
+runs multistart with 4 × the default budget on seeds 100-102; where there is none yet, or a
+benchmark seed beats it, that seed's result becomes the best known (``found_by`` says
+which). ``best_known_knife.json`` keeps the knife edge's (no tolerance, no margins: the
+default before issue #22). The target (issue #26): within 1 % in at least 95 % of 20
+seeds, at most 15 s warm per run.
 
     python benchmarks/bench_multiseam.py --write          # the case files
     python benchmarks/bench_multiseam.py --best-known     # best_known.json
@@ -32,6 +35,9 @@ DATA = Path(__file__).parent / "data" / "multiseam"
 BEST_KNOWN = DATA / "best_known.json"
 #: the best-known search: seeds and the multiple of the method's default budget
 BEST_SEEDS, BEST_FACTOR = (100, 101, 102), 4
+#: a benchmark seed replaces the best known only if better by more than this, relative
+#: (the long search's polish ends within ~1e-6 of the seeds' own: no reason to replace it)
+BEAT_TOL = 1e-4
 #: the spacing of every seam of the parts [mm]
 SPACING_MM = 20.0
 
@@ -123,19 +129,30 @@ def best_known() -> None:
     """`BEST_KNOWN`: per part the best of `BEST_SEEDS` at `BEST_FACTOR` × the budget."""
     table = {}
     for name, path in cases().items():
-        problem = read_case(path).problem.build()
+        spec = read_case(path).problem
+        problem = spec.build()
         runs = []
         for seed in BEST_SEEDS:
             run = optimize_placement(problem, DEFAULT_METHOD, seed, BEST_FACTOR * 750_000)
             runs.append(run)
         best = max((r for r in runs if r.feasible), key=lambda r: r.S_P)
-        table[name] = _entry(best, problem, BEST_FACTOR * 750_000, f"best of seeds {BEST_SEEDS}")
+        how = f"best of seeds {BEST_SEEDS}"
+        table[name] = _entry(best, spec, problem, BEST_FACTOR * 750_000, how)
         print(name, table[name]["S_P"], [r.S_P for r in runs], flush=True)
     BEST_KNOWN.write_text(json.dumps(table, indent=2) + "\n")
 
 
-def _entry(run, problem, budget: int, how: str) -> dict:
+def _case(spec) -> str:
+    """The case a part's best known belongs to, in words: its tolerance and margins."""
+    return (
+        f"tolerance {spec.tolerance_mm:g} mm / {spec.tolerance_deg:g}°, joint margin "
+        f"{spec.joint_margin_deg:g}°, reach margin {spec.reach_margin_mm:g} mm"
+    )
+
+
+def _entry(run, spec, problem, budget: int, how: str) -> dict:
     return {
+        "case": _case(spec),
         "S_P": run.S_P,
         "placement": [float(v) for v in run.result.x],
         "method": DEFAULT_METHOD,
@@ -168,7 +185,8 @@ def main() -> None:
     )
     ok_all = True
     for name, path in cases(args.cases.split(",") if args.cases else None).items():
-        problem = read_case(path).problem.build()
+        spec = read_case(path).problem
+        problem = spec.build()
         optimize_placement(problem, DEFAULT_METHOD, 0, 1000)  # warm: compile and caches
         best = table.get(name, {}).get("S_P", -np.inf)
         values, times, runs = [], [], []
@@ -179,11 +197,13 @@ def main() -> None:
             values.append(run.S_P if run.feasible else 0.0)
             runs.append(run)
             print(f"  {name} seed {seed}: S_P {values[-1]:.4f}, {times[-1]:.1f} s", flush=True)
-        if max(values) > best:  # no best known yet, or a seed beat it: it becomes the best
+        # no best known yet, or a seed beat it by more than round-off: it becomes the best
+        if max(values) > best + BEAT_TOL * abs(best):
             k = int(np.argmax(values))
             print(f"  {name}: seed {k} gives the best known: {values[k]:.4f} (was {best:.4f})")
             best = values[k]
-            table[name] = _entry(runs[k], problem, 750_000, "the best of the benchmark's seeds")
+            how = "the best of the benchmark's seeds"
+            table[name] = _entry(runs[k], spec, problem, 750_000, how)
             BEST_KNOWN.write_text(json.dumps(table, indent=2) + "\n")
         gaps = 100.0 * (best - np.array(values)) / best
         share = float(np.mean(gaps <= 1.0))

@@ -168,7 +168,7 @@ def test_boxes_apart_only_where_no_point_of_one_box_is_in_the_other(part, grid):
         Rf = trimesh.transformations.quaternion_matrix(q / np.linalg.norm(q))[:3, :3]
         half = tuple(rng.uniform(0.02, 0.2, 3))
         g = tuple(rng.uniform(-0.5, 0.5, 3))
-        apart = meshgrid._boxes_apart(row, Rf, g, half)
+        apart = meshgrid._boxes_apart(row, Rf, g, half, 1e-6)
         lo, hi = row[meshgrid.ROW_BOX : meshgrid.ROW_BOX + 3], row[meshgrid.ROW_BOX + 3 :][:3]
         u = rng.uniform(-1.0, 1.0, (4000, 3)) * np.array(half)
         pts = np.array(g) + u @ Rf.T  # points of the fixture box, base frame
@@ -178,5 +178,5 @@ def test_boxes_apart_only_where_no_point_of_one_box_is_in_the_other(part, grid):
             said_apart += 1
             assert not inside.any()
         mc = tuple(pose[:3, :3] @ (0.5 * (lo + hi)) + pose[:3, 3])
-        assert not meshgrid._boxes_apart(row, Rf, mc, half)
+        assert not meshgrid._boxes_apart(row, Rf, mc, half, 1e-6)
     assert 30 < said_apart < 290  # both verdicts among the cases

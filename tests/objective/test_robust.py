@@ -139,6 +139,53 @@ def test_the_vertex_check_is_the_kernels_cell_violation_at_the_64_vertices():
         assert at_self.sum() >= 10
 
 
+def test_the_vertex_check_with_a_mesh_beside_the_fixture(tmp_path, monkeypatch):
+    """A base mesh (a column as an STL) beside the fixture: placements whose fixture stays
+    apart from it by more than it can move in the box skip the mesh's probe points at the
+    vertices (`meshgrid.fixture_apart`); the value is still the kernel's own cell violation
+    maximised over all 64 vertices, bit for bit, with the mesh clear, broken at a vertex
+    only, and broken at the placement itself."""
+    import trimesh
+
+    from weldplace.cell.cell import Cell
+    from weldplace.cell.meshes import MeshObstacle
+    from weldplace.cell.meshgrid import fixture_apart
+    from weldplace.objective.kernel import placement_rotation
+
+    monkeypatch.setenv("WELDPLACE_CACHE_DIR", str(tmp_path / "cache"))
+    trimesh.creation.box((0.2, 0.2, 0.8)).export(tmp_path / "column.stl")
+    column = MeshObstacle("column", str(tmp_path / "column.stl"), xyz_mm=(1600.0, 450.0, 400.0),
+                          unit="m", grid_mm=10.0)  # fmt: skip
+    p = Problem(load_robot(), curved_panel(spacing=0.020), cell=Cell(obstacles=(column,)))
+    inp = p.kernel_input
+    rng = np.random.default_rng(7)
+    m = 60  # the fixture's +y face at y + 0.45 m, the column's face at 0.35 m
+    P = np.column_stack([
+        rng.uniform(1.55, 1.65, m), rng.uniform(-0.35, -0.07, m), rng.uniform(0.3, 0.5, m),
+        rng.uniform(-3, 3, m), rng.uniform(-3, 3, m), rng.uniform(-3, 3, m),
+    ])  # fmt: skip
+    at_self = p.evaluate(P).cell_violation > 0.0
+    for tol in ((0.002, 0.2), (0.010, 1.0)):
+        got = vertex_cell_violation(inp, P, tol)
+        corners = (P[:, None, :] + half_widths(tol) * VERTICES).reshape(-1, 6)
+        want = p.evaluate(corners).cell_violation.reshape(m, 64).max(axis=1)
+        np.testing.assert_array_equal(got, want)
+        h = half_widths(tol)
+        far = np.linalg.norm(_corners(inp.box), axis=1).max()
+        move = np.linalg.norm(h[:3]) + math.radians(h[3:].sum()) * far + 1e-9
+        apart = np.array([fixture_apart(inp.meshes, *placement_rotation(x), inp.box, move)
+                          for x in P])  # fmt: skip
+        assert apart.sum() >= 10 and (~apart).sum() >= 10, tol  # both paths taken
+        assert np.all(got[apart & ~at_self] == 0.0)
+        assert ((got > 0.0) & ~at_self).sum() >= 2, tol  # broken at a vertex only
+    assert at_self.sum() >= 5
+
+
+def _corners(box: np.ndarray) -> np.ndarray:
+    """The 8 corners ``(8, 3)`` of ``box (2, 3)`` (lo, hi)."""
+    return np.array([[box[c & 1, 0], box[(c >> 1) & 1, 1], box[(c >> 2) & 1, 2]] for c in range(8)])
+
+
 def test_sample_box_counts_what_the_kernel_says(coarse_panel):
     robust = Problem(load_robot(), curved_panel(spacing=0.020), tolerance=TOL)
     box = sample_box(robust, KNIFE, n=300, seed=4)

@@ -264,7 +264,7 @@ def mesh_intrusion(rows, values, vertices, Rf, tf, box, has_box, pts):
             not has_box
             or gap >= reach + row[ROW_SPHERE + 3]
             or out >= row[ROW_SPHERE + 3]
-            or _boxes_apart(row, Rf, (gx, gy, gz), half)
+            or _boxes_apart(row, Rf, (gx, gy, gz), half, 1e-6)
         ):  # no probe point in the fixture box, no point of its edges in the mesh's box
             total += worst
             continue
@@ -315,12 +315,37 @@ def box_edge_point(half, e, k, ns):
     return s1 * half[0], s2 * half[1], u
 
 
+@njit(cache=True)
+def fixture_apart(rows, Rf, tf, box, slack):
+    """Whether the fixture box (``box (2, 3)`` lo, hi in the workpiece frame, placed by
+    ``Rf``, ``tf``) lies farther than ``slack`` [m] from every `BASE` mesh's bounding box
+    along one of their face normals (`_boxes_apart`). A fixture each of whose points moves
+    by at most ``slack`` then stays apart from every base mesh: `mesh_intrusion` finds no
+    probe point in it and no point of its edges in a mesh's box."""
+    half = (0.5 * (box[1, 0] - box[0, 0]), 0.5 * (box[1, 1] - box[0, 1]),
+            0.5 * (box[1, 2] - box[0, 2]))  # fmt: skip
+    cx, cy, cz = (
+        0.5 * (box[1, 0] + box[0, 0]),
+        0.5 * (box[1, 1] + box[0, 1]),
+        0.5 * (box[1, 2] + box[0, 2]),
+    )
+    g = (
+        Rf[0, 0] * cx + Rf[0, 1] * cy + Rf[0, 2] * cz + tf[0],
+        Rf[1, 0] * cx + Rf[1, 1] * cy + Rf[1, 2] * cz + tf[1],
+        Rf[2, 0] * cx + Rf[2, 1] * cy + Rf[2, 2] * cz + tf[2],
+    )
+    for m in range(rows.shape[0]):
+        if rows[m, ROW_FRAME] == BASE and not _boxes_apart(rows[m], Rf, g, half, slack):
+            return False
+    return True
+
+
 @njit(cache=True, inline="always")
-def _boxes_apart(row, Rf, g, half):
+def _boxes_apart(row, Rf, g, half, slack):
     """Whether a `BASE` mesh's bounding box (its own frame) and the fixture box (centre
     ``g`` and half sizes ``half``, tuples; axes the columns of ``Rf``) are apart, by more
-    than 1 µm along one of their six face normals (separating axes; a conservative test:
-    False where it cannot tell)."""
+    than ``slack`` [m] along one of their six face normals (separating axes; a conservative
+    test: False where it cannot tell)."""
     hm = (
         0.5 * (row[ROW_BOX + 3] - row[ROW_BOX]),
         0.5 * (row[ROW_BOX + 4] - row[ROW_BOX + 1]),
@@ -341,7 +366,7 @@ def _boxes_apart(row, Rf, g, half):
                 ra += half[j] * abs(u[0] * Rf[0, j] + u[1] * Rf[1, j] + u[2] * Rf[2, j])
                 mj = (row[ROW_R + j], row[ROW_R + 3 + j], row[ROW_R + 6 + j])
                 rb += hm[j] * abs(u[0] * mj[0] + u[1] * mj[1] + u[2] * mj[2])
-            if abs(u[0] * d[0] + u[1] * d[1] + u[2] * d[2]) > ra + rb + 1e-6:
+            if abs(u[0] * d[0] + u[1] * d[1] + u[2] * d[2]) > ra + rb + slack:
                 return True
     return False
 

@@ -22,7 +22,7 @@ from numba import prange
 
 from weldplace.cell.keepout import box_corners, cell_violation, hull_distance
 from weldplace.cell.meshcell import workpiece_mesh_violation
-from weldplace.cell.meshgrid import mesh_intrusion
+from weldplace.cell.meshgrid import fixture_apart, mesh_intrusion
 from weldplace.cell.obstacles import obstacle_intrusions
 from weldplace.errors import InputError
 from weldplace.jitcache import njit
@@ -228,7 +228,9 @@ def _vertex_cell(P, h, vertices, seam, box, has_box, radius, height, boxes, cyls
 
     Without obstacles and meshes only the seam points and fixture that may come near the
     floor or keep-out within the box (`_near_cell`) are checked at the vertices: the same
-    value, far fewer points."""
+    value, far fewer points. A fixture that stays apart from every base mesh's box by more
+    than it can move within the box (`meshgrid.fixture_apart`) is not tested against the
+    meshes' probe points at the vertices, which would find none in it: the same value."""
     m, n, nv = P.shape[0], seam.shape[1], vertices.shape[0]
     out = np.zeros(m)
     deg = math.pi / 180.0
@@ -238,6 +240,13 @@ def _vertex_cell(P, h, vertices, seam, box, has_box, radius, height, boxes, cyls
     for t in prange(m):
         R, tw = placement_rotation(P[t])
         n_use, box_on = n, has_box
+        box_meshes = has_box and meshes.shape[0] > 0
+        if box_meshes:  # every fixture point moves at most dp + rot · |corner| in the box
+            far = 0.0
+            for c in range(8):
+                b0, b1, b2 = box[c & 1, 0], box[(c >> 1) & 1, 1], box[(c >> 2) & 1, 2]
+                far = max(far, math.sqrt(b0 * b0 + b1 * b1 + b2 * b2))
+            box_meshes = not fixture_apart(meshes, R, tw, box, dp + rot * far + 1e-9)
         if not bare:
             idx = np.arange(n)
         else:
@@ -266,7 +275,7 @@ def _vertex_cell(P, h, vertices, seam, box, has_box, radius, height, boxes, cyls
                 obstacle_intrusions(R, tw, box, has_box, pts, boxes, cyls, intr)
                 c += intr.sum()
             if meshes.shape[0] > 0:  # seam points and fixture in base-frame meshes
-                c += mesh_intrusion(meshes, mesh_values, mesh_vertices, R, tw, box, has_box, pts)
+                c += mesh_intrusion(meshes, mesh_values, mesh_vertices, R, tw, box, box_meshes, pts)
                 c += workpiece_mesh_violation(meshes, mesh_values, mesh_vertices, R, tw, radius,
                                               height, boxes, cyls)  # fmt: skip
             worst = max(worst, c)
