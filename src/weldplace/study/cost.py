@@ -4,7 +4,8 @@ The objective's cost is nearly proportional to the placements evaluated times th
 points (`Problem.fitness` evaluates a batch in one compiled call), so a run's time is
 estimated as ``evaluations × seconds per evaluation``, the latter measured on the real
 problem with random placements inside its bounds, in batches of the optimizer's size
-(`time_evaluation`, ~0.1 s), plus the
+(`time_evaluation`, ~0.1 s; with a tolerance box, feasible placements weigh half:
+their box is checked), plus the
 optimizer's own time per evaluation, from a pilot run on a function of no cost
 (`method_seconds`, ~0.1 s). What the estimate leaves out: NSGA-II's bookkeeping (its
 sorting grows with the square of a large population), the start of worker processes,
@@ -38,6 +39,12 @@ LONG_S = 60.0
 COARSE_SHARE = 0.75
 #: seconds of timing per problem measured, and of the optimizer's pilot run
 TIMING_S = 0.1
+#: share of a run's evaluations taken to lie where the placement is feasible (a search
+#: converges there); with a tolerance box those cost more than random placements, which
+#: are mostly infeasible and skip the box's check (pso on the default case at 20 mm: 48
+#: against 22 µs a placement; estimated from random placements alone, its run took 2.1×
+#: the estimate, quiet, and 4.6-7.6× under the test suite's load)
+FEASIBLE_SHARE = 0.5
 #: most evaluations of the optimizer's pilot run (`method_seconds`)
 PILOT_EVALS = 20_000
 
@@ -87,7 +94,9 @@ def time_evaluation(
     and 512 (the last repeated) where none is given, until ``seconds`` have passed; the
     median over the batches (of 32 or more without ``batch``; of all, where the problem
     is so slow that none was reached), so that a pause of the process on a busy machine
-    does not count as the kernel's."""
+    does not count as the kernel's. With a tolerance box (``problem.robust``) the feasible
+    placements met on the way are timed too, in one batch of the same size, and weigh
+    `FEASIBLE_SHARE`."""
     rng = np.random.default_rng(seed)
     lo, hi = problem.bounds.lo, problem.bounds.hi
     t0 = time.perf_counter()
@@ -95,15 +104,26 @@ def time_evaluation(
     rates = [(1, time.perf_counter() - t0)]
     sizes = iter((batch,) if batch else (8, 32, 128))
     last = batch or 512
+    feasible = []
     while time.perf_counter() - t0 < seconds:
         m = next(sizes, last)
         P = lo + (hi - lo) * rng.random((m, 6))
         t = time.perf_counter()
-        problem.fitness(P)
+        f = problem.fitness(P)
         rates.append((m, (time.perf_counter() - t) / m))
+        feasible.append(P[np.asarray(f) <= 0.0])
     least = 1 if batch else 32
     big = [r for m, r in rates[1:] if m >= least] or [rates[0][1]]
-    return float(np.median(big))
+    rate = float(np.median(big))
+    good = np.concatenate(feasible) if feasible else np.zeros((0, 6))
+    if not getattr(problem, "robust", False) or len(good) == 0:
+        return rate
+    m = batch or 128
+    P = good[np.arange(m) % len(good)]
+    t = time.perf_counter()
+    problem.fitness(P)
+    at_feasible = (time.perf_counter() - t) / m
+    return (1.0 - FEASIBLE_SHARE) * rate + FEASIBLE_SHARE * max(at_feasible, rate)
 
 
 class _Enough(Exception):
