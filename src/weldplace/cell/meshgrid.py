@@ -38,7 +38,8 @@ AXIS_STEP = 0.5
 #: and translation of the mesh's own frame in that frame, the grid's origin, spacing, pad,
 #: shape, offset into the flat values, bounding sphere (centre in the mesh frame, radius),
 #: the step along an axis, the first and the number of its vertices in the vertex array, the
-#: mesh's bounding box (lo, hi in its own frame)
+#: mesh's bounding box (lo, hi in its own frame), the offset of its probe buckets in the flat
+#: values and their number (`BUCKETS`)
 ROW_FRAME, ROW_R, ROW_T, ROW_ORIGIN, ROW_H, ROW_PAD, ROW_SHAPE, ROW_OFFSET = (
     0,
     1,
@@ -49,7 +50,13 @@ ROW_FRAME, ROW_R, ROW_T, ROW_ORIGIN, ROW_H, ROW_PAD, ROW_SHAPE, ROW_OFFSET = (
     18,
     21,
 )
-ROW_SPHERE, ROW_STEP, ROW_VERTS, ROW_BOX, ROW_WIDTH = 22, 26, 27, 29, 35
+ROW_SPHERE, ROW_STEP, ROW_VERTS, ROW_BOX, ROW_BUCKETS, ROW_WIDTH = 22, 26, 27, 29, 35, 37
+#: a mesh's probe points (its vertices) are sorted into up to BUCKETS³ buckets of its box;
+#: each non-empty one is stored after the mesh's grid values as BUCKET_WIDTH numbers: the
+#: first of its points (index into the vertex array), their number, their bounding box
+#: (lo, hi in the mesh's frame). `mesh_intrusion` visits only the buckets not apart from
+#: the fixture box.
+BUCKETS, BUCKET_WIDTH = 8, 8
 #: a mesh's frame: the robot base, or the workpiece (it moves with the placement)
 BASE, WORKPIECE = 0, 1
 
@@ -64,6 +71,7 @@ def pack_grids(items) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     rows, chunks, verts, offset, nv = [], [], [], 0, 0
     for frame, pose, g, v in items:
         pose = np.asarray(pose, dtype=float)
+        v, table = _buckets(np.asarray(v, dtype=float).reshape(-1, 3), g.box, nv)
         row = np.zeros(ROW_WIDTH)
         row[ROW_FRAME] = frame
         row[ROW_R : ROW_R + 9] = pose[:3, :3].reshape(-1)
@@ -76,14 +84,35 @@ def pack_grids(items) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         row[ROW_STEP] = AXIS_STEP * g.h
         row[ROW_VERTS], row[ROW_VERTS + 1] = nv, len(v)
         row[ROW_BOX : ROW_BOX + 6] = g.box.reshape(-1)
+        row[ROW_BUCKETS], row[ROW_BUCKETS + 1] = offset + g.values.size, len(table)
         rows.append(row)
-        chunks.append(np.ascontiguousarray(g.values, dtype=float).reshape(-1))
-        verts.append(np.asarray(v, dtype=float).reshape(-1, 3))
-        offset += g.values.size
+        chunks += [np.ascontiguousarray(g.values, dtype=float).reshape(-1), table.reshape(-1)]
+        verts.append(v)
+        offset += g.values.size + table.size
         nv += len(v)
     values = np.concatenate(chunks) if chunks else np.zeros(0)
     vertices = np.concatenate(verts) if verts else np.zeros((0, 3))
     return np.array(rows, dtype=float).reshape(-1, ROW_WIDTH), values, vertices
+
+
+def _buckets(v: np.ndarray, box: np.ndarray, first: int) -> tuple[np.ndarray, np.ndarray]:
+    """The points ``v (k, 3)`` sorted by bucket of ``box (2, 3)`` (`BUCKETS` per axis) and
+    the table ``(b, BUCKET_WIDTH)`` of the non-empty buckets (their points' indices counted
+    from ``first``)."""
+    if len(v) == 0:
+        return v, np.zeros((0, BUCKET_WIDTH))
+    lo, hi = box[0], box[1]
+    cell = np.clip(((v - lo) / np.maximum(hi - lo, 1e-12) * BUCKETS).astype(int), 0, BUCKETS - 1)
+    key = (cell[:, 0] * BUCKETS + cell[:, 1]) * BUCKETS + cell[:, 2]
+    order = np.argsort(key, kind="stable")
+    v, key = v[order], key[order]
+    starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
+    ends = np.r_[starts[1:], len(v)]
+    table = np.empty((len(starts), BUCKET_WIDTH))
+    for b, (a, e) in enumerate(zip(starts, ends, strict=True)):
+        table[b, 0], table[b, 1] = first + a, e - a
+        table[b, 2:5], table[b, 5:8] = v[a:e].min(axis=0), v[a:e].max(axis=0)
+    return np.ascontiguousarray(v), table
 
 
 @njit(cache=True, inline="always")
@@ -268,18 +297,44 @@ def mesh_intrusion(rows, values, vertices, Rf, tf, box, has_box, pts):
         ):  # no probe point in the fixture box, no point of its edges in the mesh's box
             total += worst
             continue
-        first, count = int(row[ROW_VERTS]), int(row[ROW_VERTS + 1])
-        for v in range(first, first + count):  # mesh vertices in the fixture box
-            x, y, z = to_base(row, vertices[v, 0], vertices[v, 1], vertices[v, 2])
-            dx, dy, dz = x - tf[0], y - tf[1], z - tf[2]
-            lx = Rf[0, 0] * dx + Rf[1, 0] * dy + Rf[2, 0] * dz - cx
-            ly = Rf[0, 1] * dx + Rf[1, 1] * dy + Rf[2, 1] * dz - cy
-            lz = Rf[0, 2] * dx + Rf[1, 2] * dy + Rf[2, 2] * dz - cz
-            qx, qy, qz = abs(lx) - hx, abs(ly) - hy, abs(lz) - hz
-            worst = max(worst, -max(qx, max(qy, qz)))
+        # the fixture box's own bounding box in the mesh's frame: a bucket outside it holds
+        # no point of the fixture box (a cheap test before the separating axes)
+        flo, fhi = np.full(3, np.inf), np.full(3, -np.inf)
+        for c in range(8):
+            lx = box[c & 1, 0]
+            ly = box[(c >> 1) & 1, 1]
+            lz = box[(c >> 2) & 1, 2]
+            x = Rf[0, 0] * lx + Rf[0, 1] * ly + Rf[0, 2] * lz + tf[0]
+            y = Rf[1, 0] * lx + Rf[1, 1] * ly + Rf[1, 2] * lz + tf[1]
+            z = Rf[2, 0] * lx + Rf[2, 1] * ly + Rf[2, 2] * lz + tf[2]
+            q = to_mesh_frame(row, Rf, tf, (x, y, z))
+            for k in range(3):
+                flo[k], fhi[k] = min(flo[k], q[k] - 1e-9), max(fhi[k], q[k] + 1e-9)
+        b0 = int(row[ROW_BUCKETS])
+        for b in range(int(row[ROW_BUCKETS + 1])):  # mesh vertices in the fixture box
+            o = b0 + b * BUCKET_WIDTH
+            lo = (values[o + 2], values[o + 3], values[o + 4])
+            hi = (values[o + 5], values[o + 6], values[o + 7])
+            if (
+                lo[0] > fhi[0] or lo[1] > fhi[1] or lo[2] > fhi[2]
+                or hi[0] < flo[0] or hi[1] < flo[1] or hi[2] < flo[2]
+            ):  # fmt: skip
+                continue
+            if _aabb_apart(row, Rf, (gx, gy, gz), half, lo, hi, 1e-9):
+                continue  # no point of the bucket in the fixture box: none raises worst
+            first = int(values[o])
+            for v in range(first, first + int(values[o + 1])):
+                x, y, z = to_base(row, vertices[v, 0], vertices[v, 1], vertices[v, 2])
+                dx, dy, dz = x - tf[0], y - tf[1], z - tf[2]
+                lx = Rf[0, 0] * dx + Rf[1, 0] * dy + Rf[2, 0] * dz - cx
+                ly = Rf[0, 1] * dx + Rf[1, 1] * dy + Rf[2, 1] * dz - cy
+                lz = Rf[0, 2] * dx + Rf[1, 2] * dy + Rf[2, 2] * dz - cz
+                qx, qy, qz = abs(lx) - hx, abs(ly) - hy, abs(lz) - hz
+                worst = max(worst, -max(qx, max(qy, qz)))
         for e in range(12):  # the box's edges in the mesh
             ns = box_edge_steps(half, e, row[ROW_H])
-            for k in range(ns + 1):
+            k0, k1 = _edge_steps_in_box(row, Rf, tf, half, (cx, cy, cz), e, ns)
+            for k in range(k0, k1 + 1):
                 lx, ly, lz = box_edge_point(half, e, k, ns)
                 lx, ly, lz = lx + cx, ly + cy, lz + cz
                 x = Rf[0, 0] * lx + Rf[0, 1] * ly + Rf[0, 2] * lz + tf[0]
@@ -290,6 +345,36 @@ def mesh_intrusion(rows, values, vertices, Rf, tf, box, has_box, pts):
                     worst = max(worst, -grid_distance(row, values, px, py, pz))
         total += worst
     return total
+
+
+@njit(cache=True, inline="always")
+def _edge_steps_in_box(row, Rf, tf, half, centre, e, ns):
+    """``(k0, k1)``: the steps of edge ``e`` of the placed fixture box (``ns`` steps,
+    `box_edge_point`) that may lie in the `BASE` mesh's box, a step wider on each side
+    (the edge clipped to the box, slab by slab, in the mesh's frame); ``k1 < k0``: none.
+    The steps left out lie outside the mesh's box, where `mesh_intrusion` looks nothing up."""
+    t0, t1 = 0.0, 1.0
+    ends = np.empty((2, 3))
+    for j in range(2):
+        lx, ly, lz = box_edge_point(half, e, j * ns, ns)
+        lx, ly, lz = lx + centre[0], ly + centre[1], lz + centre[2]
+        x = Rf[0, 0] * lx + Rf[0, 1] * ly + Rf[0, 2] * lz + tf[0]
+        y = Rf[1, 0] * lx + Rf[1, 1] * ly + Rf[1, 2] * lz + tf[1]
+        z = Rf[2, 0] * lx + Rf[2, 1] * ly + Rf[2, 2] * lz + tf[2]
+        q = to_mesh_frame(row, Rf, tf, (x, y, z))
+        ends[j, 0], ends[j, 1], ends[j, 2] = q[0], q[1], q[2]
+    for k in range(3):
+        lo, hi = row[ROW_BOX + k] - 1e-9, row[ROW_BOX + 3 + k] + 1e-9
+        a, d = ends[0, k], ends[1, k] - ends[0, k]
+        if abs(d) < 1e-9:  # along the slab: all in or all out
+            if a < lo or a > hi:
+                return 0, -1
+            continue
+        ta, tb = (lo - a) / d, (hi - a) / d
+        t0, t1 = max(t0, min(ta, tb)), min(t1, max(ta, tb))
+    if t0 > t1:
+        return 0, -1
+    return max(0, math.floor(t0 * ns) - 1), min(ns, math.ceil(t1 * ns) + 1)
 
 
 @njit(cache=True, inline="always")
@@ -346,14 +431,16 @@ def _boxes_apart(row, Rf, g, half, slack):
     ``g`` and half sizes ``half``, tuples; axes the columns of ``Rf``) are apart, by more
     than ``slack`` [m] along one of their six face normals (separating axes; a conservative
     test: False where it cannot tell)."""
-    hm = (
-        0.5 * (row[ROW_BOX + 3] - row[ROW_BOX]),
-        0.5 * (row[ROW_BOX + 4] - row[ROW_BOX + 1]),
-        0.5 * (row[ROW_BOX + 5] - row[ROW_BOX + 2]),
-    )
-    mx, my, mz = to_base(
-        row, row[ROW_BOX] + hm[0], row[ROW_BOX + 1] + hm[1], row[ROW_BOX + 2] + hm[2]
-    )
+    lo = (row[ROW_BOX], row[ROW_BOX + 1], row[ROW_BOX + 2])
+    hi = (row[ROW_BOX + 3], row[ROW_BOX + 4], row[ROW_BOX + 5])
+    return _aabb_apart(row, Rf, g, half, lo, hi, slack)
+
+
+@njit(cache=True, inline="always")
+def _aabb_apart(row, Rf, g, half, lo, hi, slack):
+    """`_boxes_apart` for the box ``lo``–``hi`` (tuples) of the `BASE` mesh's own frame."""
+    hm = (0.5 * (hi[0] - lo[0]), 0.5 * (hi[1] - lo[1]), 0.5 * (hi[2] - lo[2]))
+    mx, my, mz = to_base(row, lo[0] + hm[0], lo[1] + hm[1], lo[2] + hm[2])
     d = (mx - g[0], my - g[1], mz - g[2])
     for which in range(2):
         for k in range(3):
