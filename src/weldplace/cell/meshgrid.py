@@ -256,20 +256,8 @@ def mesh_intrusion(rows, values, vertices, Rf, tf, box, has_box, pts):
     along the box's 12 edges (every grid step) inside the mesh. Where two solids overlap,
     an edge of one passes through the other: caught, but for overlaps thinner than the
     step."""
-    hx, hy, hz = (
-        0.5 * (box[1, 0] - box[0, 0]),
-        0.5 * (box[1, 1] - box[0, 1]),
-        0.5 * (box[1, 2] - box[0, 2]),
-    )
-    cx, cy, cz = (
-        0.5 * (box[1, 0] + box[0, 0]),
-        0.5 * (box[1, 1] + box[0, 1]),
-        0.5 * (box[1, 2] + box[0, 2]),
-    )
-    half = (hx, hy, hz)
-    gx = Rf[0, 0] * cx + Rf[0, 1] * cy + Rf[0, 2] * cz + tf[0]
-    gy = Rf[1, 0] * cx + Rf[1, 1] * cy + Rf[1, 2] * cz + tf[1]
-    gz = Rf[2, 0] * cx + Rf[2, 1] * cy + Rf[2, 2] * cz + tf[2]
+    half, (cx, cy, cz), (gx, gy, gz) = _placed_box(Rf, tf, box)
+    hx, hy, hz = half
     reach = math.sqrt(hx * hx + hy * hy + hz * hz)
     total = 0.0
     for m in range(rows.shape[0]):
@@ -335,16 +323,40 @@ def mesh_intrusion(rows, values, vertices, Rf, tf, box, has_box, pts):
             ns = box_edge_steps(half, e, row[ROW_H])
             k0, k1 = _edge_steps_in_box(row, Rf, tf, half, (cx, cy, cz), e, ns)
             for k in range(k0, k1 + 1):
-                lx, ly, lz = box_edge_point(half, e, k, ns)
-                lx, ly, lz = lx + cx, ly + cy, lz + cz
-                x = Rf[0, 0] * lx + Rf[0, 1] * ly + Rf[0, 2] * lz + tf[0]
-                y = Rf[1, 0] * lx + Rf[1, 1] * ly + Rf[1, 2] * lz + tf[1]
-                z = Rf[2, 0] * lx + Rf[2, 1] * ly + Rf[2, 2] * lz + tf[2]
-                px, py, pz = to_mesh_frame(row, Rf, tf, (x, y, z))
+                px, py, pz = _edge_point_in_mesh(row, Rf, tf, half, (cx, cy, cz), e, k, ns)
                 if _in_box(row, px, py, pz):
                     worst = max(worst, -grid_distance(row, values, px, py, pz))
         total += worst
     return total
+
+
+@njit(cache=True, inline="always")
+def _placed_box(Rf, tf, box):
+    """The fixture box ``box (2, 3)`` (lo, hi in the workpiece frame) placed by ``Rf``,
+    ``tf``: its half sizes and centre in the workpiece frame, its centre in the base frame
+    (tuples)."""
+    half = (0.5 * (box[1, 0] - box[0, 0]), 0.5 * (box[1, 1] - box[0, 1]),
+            0.5 * (box[1, 2] - box[0, 2]))  # fmt: skip
+    cx, cy, cz = (0.5 * (box[1, 0] + box[0, 0]), 0.5 * (box[1, 1] + box[0, 1]),
+                  0.5 * (box[1, 2] + box[0, 2]))  # fmt: skip
+    g = (
+        Rf[0, 0] * cx + Rf[0, 1] * cy + Rf[0, 2] * cz + tf[0],
+        Rf[1, 0] * cx + Rf[1, 1] * cy + Rf[1, 2] * cz + tf[1],
+        Rf[2, 0] * cx + Rf[2, 1] * cy + Rf[2, 2] * cz + tf[2],
+    )
+    return half, (cx, cy, cz), g
+
+
+@njit(cache=True, inline="always")
+def _edge_point_in_mesh(row, Rf, tf, half, centre, e, k, ns):
+    """Step ``k`` of ``ns`` along edge ``e`` of the placed fixture box, in the `BASE`
+    mesh's own frame (a tuple)."""
+    lx, ly, lz = box_edge_point(half, e, k, ns)
+    lx, ly, lz = lx + centre[0], ly + centre[1], lz + centre[2]
+    x = Rf[0, 0] * lx + Rf[0, 1] * ly + Rf[0, 2] * lz + tf[0]
+    y = Rf[1, 0] * lx + Rf[1, 1] * ly + Rf[1, 2] * lz + tf[1]
+    z = Rf[2, 0] * lx + Rf[2, 1] * ly + Rf[2, 2] * lz + tf[2]
+    return to_mesh_frame(row, Rf, tf, (x, y, z))
 
 
 @njit(cache=True, inline="always")
@@ -354,18 +366,11 @@ def _edge_steps_in_box(row, Rf, tf, half, centre, e, ns):
     (the edge clipped to the box, slab by slab, in the mesh's frame); ``k1 < k0``: none.
     The steps left out lie outside the mesh's box, where `mesh_intrusion` looks nothing up."""
     t0, t1 = 0.0, 1.0
-    ends = np.empty((2, 3))
-    for j in range(2):
-        lx, ly, lz = box_edge_point(half, e, j * ns, ns)
-        lx, ly, lz = lx + centre[0], ly + centre[1], lz + centre[2]
-        x = Rf[0, 0] * lx + Rf[0, 1] * ly + Rf[0, 2] * lz + tf[0]
-        y = Rf[1, 0] * lx + Rf[1, 1] * ly + Rf[1, 2] * lz + tf[1]
-        z = Rf[2, 0] * lx + Rf[2, 1] * ly + Rf[2, 2] * lz + tf[2]
-        q = to_mesh_frame(row, Rf, tf, (x, y, z))
-        ends[j, 0], ends[j, 1], ends[j, 2] = q[0], q[1], q[2]
+    p0 = _edge_point_in_mesh(row, Rf, tf, half, centre, e, 0, ns)
+    p1 = _edge_point_in_mesh(row, Rf, tf, half, centre, e, ns, ns)
     for k in range(3):
         lo, hi = row[ROW_BOX + k] - 1e-9, row[ROW_BOX + 3 + k] + 1e-9
-        a, d = ends[0, k], ends[1, k] - ends[0, k]
+        a, d = p0[k], p1[k] - p0[k]
         if abs(d) < 1e-9:  # along the slab: all in or all out
             if a < lo or a > hi:
                 return 0, -1
@@ -407,18 +412,7 @@ def fixture_apart(rows, Rf, tf, box, slack):
     along one of their face normals (`_boxes_apart`). A fixture each of whose points moves
     by at most ``slack`` then stays apart from every base mesh: `mesh_intrusion` finds no
     probe point in it and no point of its edges in a mesh's box."""
-    half = (0.5 * (box[1, 0] - box[0, 0]), 0.5 * (box[1, 1] - box[0, 1]),
-            0.5 * (box[1, 2] - box[0, 2]))  # fmt: skip
-    cx, cy, cz = (
-        0.5 * (box[1, 0] + box[0, 0]),
-        0.5 * (box[1, 1] + box[0, 1]),
-        0.5 * (box[1, 2] + box[0, 2]),
-    )
-    g = (
-        Rf[0, 0] * cx + Rf[0, 1] * cy + Rf[0, 2] * cz + tf[0],
-        Rf[1, 0] * cx + Rf[1, 1] * cy + Rf[1, 2] * cz + tf[1],
-        Rf[2, 0] * cx + Rf[2, 1] * cy + Rf[2, 2] * cz + tf[2],
-    )
+    half, _, g = _placed_box(Rf, tf, box)
     for m in range(rows.shape[0]):
         if rows[m, ROW_FRAME] == BASE and not _boxes_apart(rows[m], Rf, g, half, slack):
             return False

@@ -296,11 +296,10 @@ class Problem:
         Feasibility and S_P of the coarse problem only approximate the full one. A seam of
         ``count`` points or fewer is kept whole, with those checks off as well.
         """
-        if count >= self.seam.n:
-            return replace(self, check_between=False, tolerance=(0.0, 0.0))
-        seam = self.seam.subsample(count)
-        gap = (self.seam.n - 1) / (seam.n - 1)
-        step = min(self.max_step_deg * gap, 120.0)
+        seam, step = self.seam, self.max_step_deg
+        if count < seam.n:
+            seam = seam.subsample(count)
+            step = min(step * ((self.seam.n - 1) / (seam.n - 1)), 120.0)
         return replace(
             self, seam=seam, max_step_deg=step, check_between=False, tolerance=(0.0, 0.0)
         )

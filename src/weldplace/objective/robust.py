@@ -200,20 +200,29 @@ def _near_cell(R, tw, seam, radius, height, dp, rot, keep):
 
 
 @njit(cache=True)
+def _box_move(box, dp, rot):
+    """The most [m] a point of the fixture box ``box (2, 3)`` moves over the tolerance box
+    (`_near_cell`'s bound ``dp + rot·|s|`` at the farthest corner), plus 1 nm."""
+    far = 0.0
+    for c in range(8):
+        b0, b1, b2 = box[c & 1, 0], box[(c >> 1) & 1, 1], box[(c >> 2) & 1, 2]
+        far = max(far, math.sqrt(b0 * b0 + b1 * b1 + b2 * b2))
+    return dp + rot * far + 1e-9
+
+
+@njit(cache=True)
 def _box_near_cell(R, tw, box, radius, height, dp, rot):
     """Whether the fixture box at ``(R, tw)`` may break the floor or keep-out anywhere in
     the tolerance box (`_near_cell`'s bound, with the farthest corner's ``|s|``; the box's
     horizontal distance to the axis over its whole height, a 1-Lipschitz lower bound of
     `box_axis_distance`)."""
     corners = box_corners(R, tw, box)
-    far, zmin = 0.0, np.inf
+    zmin = np.inf
     flat = np.empty((8, 2))
     for c in range(8):
-        b0, b1, b2 = box[c & 1, 0], box[(c >> 1) & 1, 1], box[(c >> 2) & 1, 2]
-        far = max(far, math.sqrt(b0 * b0 + b1 * b1 + b2 * b2))
         zmin = min(zmin, corners[c, 2])
         flat[c, 0], flat[c, 1] = corners[c, 0], corners[c, 1]
-    move = dp + rot * far + 1e-9
+    move = _box_move(box, dp, rot)
     return zmin < move or (zmin - move <= height and hull_distance(flat, 8) - move < radius)
 
 
@@ -241,12 +250,8 @@ def _vertex_cell(P, h, vertices, seam, box, has_box, radius, height, boxes, cyls
         R, tw = placement_rotation(P[t])
         n_use, box_on = n, has_box
         box_meshes = has_box and meshes.shape[0] > 0
-        if box_meshes:  # every fixture point moves at most dp + rot · |corner| in the box
-            far = 0.0
-            for c in range(8):
-                b0, b1, b2 = box[c & 1, 0], box[(c >> 1) & 1, 1], box[(c >> 2) & 1, 2]
-                far = max(far, math.sqrt(b0 * b0 + b1 * b1 + b2 * b2))
-            box_meshes = not fixture_apart(meshes, R, tw, box, dp + rot * far + 1e-9)
+        if box_meshes:
+            box_meshes = not fixture_apart(meshes, R, tw, box, _box_move(box, dp, rot))
         if not bare:
             idx = np.arange(n)
         else:
