@@ -37,3 +37,30 @@ def test_results_do_not_depend_on_the_threads(monkeypatch):
     for name in ("S_P", "violation", "q", "reason", "reason_amount"):
         a, b = getattr(all_threads, name), getattr(one, name)
         assert np.array_equal(a, b, equal_nan=True), name
+
+
+def test_the_tolerance_box_check_follows_the_rule(monkeypatch):
+    """The box's check (`robust.robust_violation`, compiled and parallel) runs on the
+    threads the rule gives its placements × seam points: one for a single placement, all
+    for a large batch; and the fitness does not depend on them."""
+    import weldplace.objective.problem as problem_module
+
+    problem = ProblemSpec(spacing_mm=40.0).build()
+    rng = np.random.default_rng(4)
+    P = problem.bounds.lo + (problem.bounds.hi - problem.bounds.lo) * rng.random((400, 6))
+    feasible = P[problem.evaluate(P).feasible]
+    assert problem.robust and len(feasible) >= 2
+    big = np.repeat(feasible, SMALL_WORK // (len(feasible) * problem.seam.n) + 1, axis=0)
+    seen = []
+    check = problem_module.robust_violation
+
+    def spy(prob, placements, ev):
+        seen.append(numba.get_num_threads())
+        return check(prob, placements, ev)
+
+    monkeypatch.setattr(problem_module, "robust_violation", spy)
+    problem.fitness(feasible[:1])
+    all_threads = problem.fitness(big)
+    assert seen == [1, numba.get_num_threads()]
+    monkeypatch.setattr("weldplace.threads.SMALL_WORK", 10**12)  # every call on one thread
+    assert np.array_equal(problem.fitness(big), all_threads)

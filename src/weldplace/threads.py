@@ -8,8 +8,9 @@ thread stays at one). Measured on the 2-core development machine under load
 (benchmarks/bench_threads.py, docs/speed.md): 159 calls of 25 one-point placements took
 2.5 s on 2 threads and 0.13 s on 1.
 
-`Problem.evaluate` applies it to every kernel call, so the optimizers, the positioner and
-the map all follow it; `threads_for` is the context manager for any other caller.
+`Problem.evaluate` applies it to every kernel call, and `Problem.fitness` to the tolerance
+box's check, so the optimizers, the positioner and the map all follow it; `threads_for` is
+the context manager for any other caller.
 """
 
 from __future__ import annotations

@@ -3,6 +3,7 @@
 import json
 import time
 
+import numba
 import pytest
 from click.testing import CliRunner
 
@@ -24,8 +25,20 @@ def problem():
     return p
 
 
+@pytest.fixture
+def one_thread():
+    """The kernel on one numba thread while a test runs. On two cores beside the suite's
+    other worker, a two-thread call waits for its descheduled thread: the short timing and
+    the sub-second run then stall by different amounts (run/estimate 0.3-2.7 measured under
+    one busy loop, 3.3-3.5 in a CI run), against 0.6-2.3 on one thread under two."""
+    before = numba.get_num_threads()
+    numba.set_num_threads(1)
+    yield
+    numba.set_num_threads(before)
+
+
 @pytest.mark.parametrize("method, budget", [("pso", 3000), ("de", 3000), ("multistart", 6000)])
-def test_estimate_within_a_factor_of_three_of_the_run(problem, method, budget):
+def test_estimate_within_a_factor_of_three_of_the_run(problem, one_thread, method, budget):
     """Two tries (a busy machine pauses processes): the estimate of a small run and the
     run itself, measured, within a factor of 3 of each other at least once."""
     ratios = []

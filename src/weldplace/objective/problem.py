@@ -401,14 +401,16 @@ class Problem:
         In blocks of placements whose per-point results stay under `CHUNK_BYTES` (and the
         table limit `MAX_TABLE_BYTES`)."""
         f, ok = np.empty(len(P)), np.zeros(len(P), bool)
-        block = max(1, min(CHUNK_BYTES, MAX_TABLE_BYTES) // (self.seam.n * POINT_BYTES))
+        n = self.seam.n
+        block = max(1, min(CHUNK_BYTES, MAX_TABLE_BYTES) // (n * POINT_BYTES))
         for a in range(0, len(P), block):
             ev = self._evaluate(P[a : a + block], True, self.objective == DEVIATION, False)
             fb = ev.objective_fitness(self.objective)
             good = np.flatnonzero(ev.feasible)
             if good.size:
                 sub = Evaluation(**{k: _take(getattr(ev, k), good) for k in _FIELDS})
-                v = robust_violation(self, P[a + good], sub)
+                with kernel_threads(good.size * n):  # the thread rule for the box's check too
+                    v = robust_violation(self, P[a + good], sub)
                 fb[good] = np.where(v > 0.0, 1.0 + v, fb[good])
                 ok[a + good] = v == 0.0
             f[a : a + len(fb)] = fb

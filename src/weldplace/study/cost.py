@@ -45,6 +45,8 @@ TIMING_S = 0.1
 #: against 22 µs a placement; estimated from random placements alone, its run took 2.1×
 #: the estimate, quiet, and 4.6-7.6× under the test suite's load)
 FEASIBLE_SHARE = 0.5
+#: timings of the feasible batch, the median taken (a pause of the process is not its cost)
+FEASIBLE_REPEATS = 3
 #: most evaluations of the optimizer's pilot run (`method_seconds`)
 PILOT_EVALS = 20_000
 
@@ -95,8 +97,8 @@ def time_evaluation(
     median over the batches (of 32 or more without ``batch``; of all, where the problem
     is so slow that none was reached), so that a pause of the process on a busy machine
     does not count as the kernel's. With a tolerance box (``problem.robust``) the feasible
-    placements met on the way are timed too, in one batch of the same size, and weigh
-    `FEASIBLE_SHARE`."""
+    placements met on the way are timed too, in a batch of the same size (the median of
+    `FEASIBLE_REPEATS`), and weigh `FEASIBLE_SHARE`."""
     rng = np.random.default_rng(seed)
     lo, hi = problem.bounds.lo, problem.bounds.hi
     t0 = time.perf_counter()
@@ -120,9 +122,12 @@ def time_evaluation(
         return rate
     m = batch or 128
     P = good[np.arange(m) % len(good)]
-    t = time.perf_counter()
-    problem.fitness(P)
-    at_feasible = (time.perf_counter() - t) / m
+    times = []
+    for _ in range(FEASIBLE_REPEATS):
+        t = time.perf_counter()
+        problem.fitness(P)
+        times.append((time.perf_counter() - t) / m)
+    at_feasible = float(np.median(times))
     return (1.0 - FEASIBLE_SHARE) * rate + FEASIBLE_SHARE * max(at_feasible, rate)
 
 
