@@ -67,8 +67,11 @@ def export(ref: str, into: Path) -> Path:
 
 
 def run(src: Path, args: list[str], cwd: Path) -> float:
-    """Wall time [s] of ``python -m weldplace ARGS`` on the tree ``src``."""
+    """Wall time [s] of ``python -m weldplace ARGS`` on the tree ``src`` (an ``{out}`` in
+    ARGS: a new folder under ``cwd``, as a command that requires ``--out`` needs)."""
     env = dict(os.environ, PYTHONPATH=str(src))
+    out = tempfile.mkdtemp(dir=cwd)
+    args = [a.replace("{out}", str(Path(out) / "run")) for a in args]
     t0 = time.perf_counter()
     subprocess.run(
         [sys.executable, "-m", "weldplace", *args], check=True, env=env, cwd=cwd,
@@ -83,7 +86,7 @@ def command_table(budget: int) -> list[tuple[str, str, list[str]]]:
     return [
         ("optimize default [s]", "optimize", ["optimize", "--json"]),
         ("positioner default [s]", "positioner", ["positioner", "--json"]),
-        ("pareto default [s]", "pareto", ["pareto", "--json"]),
+        ("pareto default [s]", "pareto", ["pareto", "--out", "{out}", "--json"]),
         (f"optimize --budget {b} [s]", "margin", ["optimize", "--budget", b, "--json"]),
         (
             f"optimize --budget {b} --min-frequency-margin 40 [s]",

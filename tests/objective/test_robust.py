@@ -275,3 +275,46 @@ def test_the_vertex_check_sees_base_meshes(tmp_path, monkeypatch):
         assert robust.fitness(P)[0] > 0.0 > bare.fitness(P)[0], kind
         v = vertex_cell_violation(robust.kernel_input, P[None], robust.tolerance)[0]
         assert v == pytest.approx(0.001, abs=1e-9), kind  # 2 mm in x less the 1 mm gap
+
+
+def test_the_vertex_check_with_a_mesh_over_the_seam(tmp_path, monkeypatch):
+    """A base mesh (a 16 mm cube as an STL) just over a seam point: the seam points that
+    stay apart from its box by more than they move in the tolerance box are not looked up
+    in it at the vertices (`robust._near_meshes`); the value is still the kernel's own cell
+    violation maximised over all 64 vertices, bit for bit, with both paths taken and the
+    cube broken into at a vertex only."""
+    import trimesh
+
+    from weldplace.cell.cell import Cell
+    from weldplace.cell.meshes import MeshObstacle
+    from weldplace.objective.kernel import placement_rotation
+    from weldplace.objective.robust import _near_meshes
+
+    monkeypatch.setenv("WELDPLACE_CACHE_DIR", str(tmp_path / "cache"))
+    seam = curved_panel(spacing=0.020)
+    P0 = np.array([1.526, 0.0, 0.574, 6.07, -37.88, -23.06])
+    R, t = placement_rotation(P0)
+    i = seam.n // 2
+    centre = R @ (seam.poses[i, :3, 3] - 0.015 * seam.poses[i, :3, 2]) + t  # 15 mm above it
+    trimesh.creation.box((0.016, 0.016, 0.016)).export(tmp_path / "cube.stl")
+    cube = MeshObstacle("cube", str(tmp_path / "cube.stl"), xyz_mm=tuple(1e3 * centre),
+                        unit="m")  # fmt: skip
+    p = Problem(load_robot(), seam, cell=Cell(obstacles=(cube,)))
+    inp = p.kernel_input
+    rng = np.random.default_rng(8)
+    m = 80
+    P = P0 + rng.uniform(-1.0, 1.0, (m, 6)) * [0.004, 0.004, 0.004, 0.3, 0.3, 0.3]
+    at_self = p.evaluate(P).cell_violation > 0.0
+    for tol in ((0.002, 0.2), (0.008, 0.5)):
+        got = vertex_cell_violation(inp, P, tol)
+        corners = (P[:, None, :] + half_widths(tol) * VERTICES).reshape(-1, 6)
+        want = p.evaluate(corners).cell_violation.reshape(m, 64).max(axis=1)
+        np.testing.assert_array_equal(got, want)
+        h = half_widths(tol)
+        dp, rot = np.linalg.norm(h[:3]), math.radians(h[3:].sum())
+        keep = np.zeros(seam.n, bool)
+        kept = np.array([_near_meshes(*placement_rotation(x), inp.seam, inp.meshes, dp, rot, keep)
+                         for x in P])  # fmt: skip
+        assert kept.max() < seam.n / 4, tol  # most points are skipped
+        assert (kept > 0).sum() >= 10, tol  # and some looked up
+        assert ((got > 0.0) & ~at_self).sum() >= 10, tol  # broken at a vertex only

@@ -170,6 +170,13 @@ def to_mesh_frame(row, Rf, tf, p):
         x = Rf[0, 0] * dx + Rf[1, 0] * dy + Rf[2, 0] * dz
         y = Rf[0, 1] * dx + Rf[1, 1] * dy + Rf[2, 1] * dz
         z = Rf[0, 2] * dx + Rf[1, 2] * dy + Rf[2, 2] * dz
+    return from_parent(row, x, y, z)
+
+
+@njit(cache=True, inline="always")
+def from_parent(row, x, y, z):
+    """A point of the mesh's parent frame (base or workpiece, ``row``'s frame) in the
+    mesh's own frame (the inverse of `to_base` for a `BASE` mesh)."""
     dx, dy, dz = x - row[ROW_T], y - row[ROW_T + 1], z - row[ROW_T + 2]
     return (
         row[ROW_R] * dx + row[ROW_R + 3] * dy + row[ROW_R + 6] * dz,
@@ -415,6 +422,24 @@ def fixture_apart(rows, Rf, tf, box, slack):
     half, _, g = _placed_box(Rf, tf, box)
     for m in range(rows.shape[0]):
         if rows[m, ROW_FRAME] == BASE and not _boxes_apart(rows[m], Rf, g, half, slack):
+            return False
+    return True
+
+
+@njit(cache=True)
+def point_apart(rows, x, y, z, slack):
+    """Whether the base-frame point ``x, y, z`` lies farther than ``slack`` [m] from every
+    `BASE` mesh's bounding box. A point that moves by at most ``slack`` then stays out of
+    every one: `mesh_intrusion` looks nothing up for it."""
+    for m in range(rows.shape[0]):
+        row = rows[m]
+        if row[ROW_FRAME] != BASE:
+            continue
+        u, v, w = from_parent(row, x, y, z)
+        du = max(row[ROW_BOX] - u, 0.0, u - row[ROW_BOX + 3])
+        dv = max(row[ROW_BOX + 1] - v, 0.0, v - row[ROW_BOX + 4])
+        dw = max(row[ROW_BOX + 2] - w, 0.0, w - row[ROW_BOX + 5])
+        if du * du + dv * dv + dw * dw <= slack * slack:
             return False
     return True
 

@@ -31,6 +31,27 @@ COMMANDS = {
     "export": "weldplace.cli.export:export",
     "seam": "weldplace.cli.seam:seam",
 }
+#: command name → its short help, as `weldplace --help` lists it without importing the
+#: commands (2.4 s of scipy and numba imports); tests/cli check it against each command's own
+SUMMARIES = {
+    "optimize": "Best placement of the weldment (default method multistart).",
+    "evaluate": "S_P and feasibility of one placement.",
+    "study": "R runs × methods with the paper's statistics (resumable).",
+    "report": "Self-contained HTML report of a results folder.",
+    "view": "Interactive 3D view of a results folder (FOLDER/view.html).",
+    "landscape": "S_P and feasibility over two placement variables.",
+    "directions": "S for feeds ±x, ±y at one TCP (the paper's Section 3.3).",
+    "vibration": "Vibration analysis of an accelerometer recording (Section 2).",
+    "compensate": "Commanded path that lands on the seam under the welding force.",
+    "pareto": "Front of S_P against the largest lateral deviation (NSGA-II).",
+    "modes": "Natural frequencies along the seam, safe spindle speeds.",
+    "robot": "Robot files: URDF import, stiffness identification, measurement plans.",
+    "positioner": "Coordinated weld on a positioner against the static baseline.",
+    "case": "Case files: one TOML file for robot, seam, force, cell, optimizer.",
+    "map": "S over a plane of TCP positions: where the robot is stiff.",
+    "export": "Robot program (KUKA KRL, ABB RAPID, FANUC TP) of a result.",
+    "seam": "Seams from CAD: list and draw the edges of a STEP/IGES part.",
+}
 
 
 class _Group(click.Group):
@@ -38,6 +59,11 @@ class _Group(click.Group):
 
     def list_commands(self, ctx: click.Context) -> list[str]:
         return list(COMMANDS)
+
+    def format_commands(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
+        """The commands with their `SUMMARIES` in full, wrapped (none imported)."""
+        with formatter.section("Commands"):
+            formatter.write_dl([(name, SUMMARIES[name]) for name in COMMANDS])
 
     def get_command(self, ctx: click.Context, name: str):
         if name not in COMMANDS:

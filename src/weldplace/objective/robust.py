@@ -22,7 +22,7 @@ from numba import prange
 
 from weldplace.cell.keepout import box_corners, cell_violation, hull_distance
 from weldplace.cell.meshcell import workpiece_mesh_violation
-from weldplace.cell.meshgrid import fixture_apart, mesh_intrusion
+from weldplace.cell.meshgrid import BASE, ROW_FRAME, fixture_apart, mesh_intrusion, point_apart
 from weldplace.cell.obstacles import obstacle_intrusions
 from weldplace.errors import InputError
 from weldplace.jitcache import njit
@@ -200,6 +200,24 @@ def _near_cell(R, tw, seam, radius, height, dp, rot, keep):
 
 
 @njit(cache=True)
+def _near_meshes(R, tw, seam, rows, dp, rot, keep):
+    """``keep[i]``: whether seam point i may come into a `BASE` mesh's bounding box
+    anywhere in the tolerance box (`_near_cell`'s bound on its move,
+    `meshgrid.point_apart`); a point left out is outside every one at every vertex, where
+    `mesh_intrusion` looks nothing up for it. Returns the number kept."""
+    kept = 0
+    for i in range(seam.shape[1]):
+        s0, s1, s2 = seam[9, i], seam[10, i], seam[11, i]
+        move = dp + rot * math.sqrt(s0 * s0 + s1 * s1 + s2 * s2) + 1e-9
+        x = R[0, 0] * s0 + R[0, 1] * s1 + R[0, 2] * s2 + tw[0]
+        y = R[1, 0] * s0 + R[1, 1] * s1 + R[1, 2] * s2 + tw[1]
+        z = R[2, 0] * s0 + R[2, 1] * s1 + R[2, 2] * s2 + tw[2]
+        keep[i] = not point_apart(rows, x, y, z, move)
+        kept += keep[i]
+    return kept
+
+
+@njit(cache=True)
 def _box_move(box, dp, rot):
     """The most [m] a point of the fixture box ``box (2, 3)`` moves over the tolerance box
     (`_near_cell`'s bound ``dp + rot·|s|`` at the farthest corner), plus 1 nm."""
@@ -239,7 +257,9 @@ def _vertex_cell(P, h, vertices, seam, box, has_box, radius, height, boxes, cyls
     floor or keep-out within the box (`_near_cell`) are checked at the vertices: the same
     value, far fewer points. A fixture that stays apart from every base mesh's box by more
     than it can move within the box (`meshgrid.fixture_apart`) is not tested against the
-    meshes' probe points at the vertices, which would find none in it: the same value."""
+    meshes' probe points at the vertices, which would find none in it, and a seam point
+    that stays apart from every base mesh's box (`_near_meshes`) is not looked up in them:
+    the same value."""
     m, n, nv = P.shape[0], seam.shape[1], vertices.shape[0]
     out = np.zeros(m)
     deg = math.pi / 180.0
@@ -252,6 +272,12 @@ def _vertex_cell(P, h, vertices, seam, box, has_box, radius, height, boxes, cyls
         box_meshes = has_box and meshes.shape[0] > 0
         if box_meshes:
             box_meshes = not fixture_apart(meshes, R, tw, box, _box_move(box, dp, rot))
+        base_meshes = False
+        for j in range(meshes.shape[0]):
+            base_meshes |= meshes[j, ROW_FRAME] == BASE
+        near = np.zeros(n, np.bool_)
+        if base_meshes:
+            _near_meshes(R, tw, seam, meshes, dp, rot, near)
         if not bare:
             idx = np.arange(n)
         else:
@@ -262,6 +288,8 @@ def _vertex_cell(P, h, vertices, seam, box, has_box, radius, height, boxes, cyls
             if n_use == 0 and not box_on:
                 continue  # nothing can reach the floor or keep-out: 0 at every vertex
         pts = np.empty((n_use, 3))
+        mesh_at = np.flatnonzero(near[idx])  # the rows of pts that may meet a base mesh
+        mpts = np.empty((mesh_at.shape[0], 3))
         intr = np.empty(boxes.shape[0] + cyls.shape[0])
         X = np.empty(6)
         worst = 0.0
@@ -280,7 +308,11 @@ def _vertex_cell(P, h, vertices, seam, box, has_box, radius, height, boxes, cyls
                 obstacle_intrusions(R, tw, box, has_box, pts, boxes, cyls, intr)
                 c += intr.sum()
             if meshes.shape[0] > 0:  # seam points and fixture in base-frame meshes
-                c += mesh_intrusion(meshes, mesh_values, mesh_vertices, R, tw, box, box_meshes, pts)
+                for u in range(mesh_at.shape[0]):
+                    for k in range(3):
+                        mpts[u, k] = pts[mesh_at[u], k]
+                c += mesh_intrusion(meshes, mesh_values, mesh_vertices, R, tw, box, box_meshes,
+                                    mpts)  # fmt: skip
                 c += workpiece_mesh_violation(meshes, mesh_values, mesh_vertices, R, tw, radius,
                                               height, boxes, cyls)  # fmt: skip
             worst = max(worst, c)
