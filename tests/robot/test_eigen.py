@@ -9,7 +9,7 @@ import scipy.linalg
 from weldplace.robot import eigen
 from weldplace.robot.dynamics import link_inertials, mass_matrix
 from weldplace.robot.model import load_robot
-from weldplace.robot.modes import natural_frequencies, natural_modes
+from weldplace.robot.modes import frequency_margins, margin, natural_frequencies, natural_modes
 
 
 def _spd(rng, n, spread):
@@ -83,3 +83,54 @@ def test_frequencies_at_real_poses_match_scipy_and_numpy():
     q[5, 2] = np.nan
     assert np.isnan(natural_frequencies(robot, q)[5]).all()
     assert np.isfinite(natural_frequencies(robot, q)[6]).all()
+
+
+def test_tridiagonal_sturm_counts_match_scipy():
+    """The certificate's pieces: the Householder tridiagonal keeps the eigenvalues (to
+    1e-12 of the largest), and the Sturm count below σ is the number of them below σ."""
+    rng = np.random.default_rng(5)
+    for _ in range(100):
+        A = _spd(rng, 6, 4)
+        ref = np.linalg.eigvalsh(A)
+        d, e = np.empty(6), np.empty(5)
+        eigen._tridiagonalize(A.copy(), d, e, np.empty(6), np.empty(6))
+        T = np.diag(d) + np.diag(e, 1) + np.diag(e, -1)
+        np.testing.assert_allclose(np.linalg.eigvalsh(T), ref, rtol=0, atol=1e-12 * ref[-1])
+        for sigma in np.concatenate([ref * (1 - 1e-6), ref * (1 + 1e-6), [0.0, 2 * ref[-1]]]):
+            assert eigen._count_below(d, e, sigma, 1e-290) == np.sum(ref < sigma)
+
+
+@pytest.mark.parametrize("rpm, least", [(2200, 40.0), (2200, 10.0), (800, 25.0), (3000, 150.0)])
+def test_certified_margins_are_the_plain_ones(rpm, least):
+    """`modes.frequency_margins` against `margin` of `natural_frequencies`: the same value
+    bit for bit where it solves, +inf only where the plain margin is at least ``least``,
+    and the same points below any ``least`` taken at (and next to) a point's own margin,
+    where the certificate must not decide. Both paths taken."""
+    robot = load_robot()
+    q = np.random.default_rng(6).uniform(-2.0, 2.0, (3000, 6))
+    q[7] = np.nan
+    ref = margin(natural_frequencies(robot, q), rpm)[0]
+    got = frequency_margins(robot, q, rpm, least)
+    certified = np.isinf(got)
+    assert 0 < certified.sum() < len(q) - 10
+    assert np.array_equal(got[~certified], ref[~certified], equal_nan=True)
+    assert np.all(ref[certified] >= least) and np.isnan(got[7])
+    for edge in ref[np.isfinite(ref)][:10]:
+        for at in (edge, np.nextafter(edge, 0.0), np.nextafter(edge, np.inf)):
+            assert np.array_equal(frequency_margins(robot, q, rpm, at) < at, ref < at), at
+
+
+def test_the_resonance_constraint_is_unchanged_by_the_certificate():
+    """`frequency_violation` (count and graded shortfall per placement) equals the plain
+    computation from `natural_frequencies` and `margin`, bit for bit."""
+    from weldplace.objective.resonance import frequency_violation
+
+    robot = load_robot()
+    q = np.random.default_rng(7).uniform(-2.0, 2.0, (40, 30, 6))
+    check = np.arange(40) % 3 != 0
+    count, short = frequency_violation(robot, q, check, 2200.0, 40.0)
+    pct = margin(natural_frequencies(robot, q), 2200.0)[0]
+    bad = (pct < 40.0) & check[:, None]
+    assert 0 < bad.sum() < 30 * check.sum()  # points below the margin and above it
+    np.testing.assert_array_equal(count, bad.sum(axis=1))
+    np.testing.assert_array_equal(short, np.where(bad, (40.0 - pct) / 40.0, 0.0).sum(axis=1))

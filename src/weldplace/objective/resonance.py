@@ -3,8 +3,9 @@
 Every one of the lowest `N_MODES` natural frequencies must keep ``margin_pct`` from every
 spindle harmonic k = 1…`HARMONICS` at ``rpm``, at every seam point. Evaluated on the
 kernel's joint angles of the placements it found feasible, batched over placements and
-points. The frequencies are compiled (`robot.modes.natural_frequencies`); the plain
-reference is `robot.modes.natural_modes`.
+points. The margins are compiled (`robot.modes.frequency_margins`: a point whose margin a
+Sturm count certifies skips the frequencies); the plain reference is
+`robot.modes.natural_modes` and `robot.modes.margin`.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from weldplace.robot.model import Robot
-from weldplace.robot.modes import HARMONICS, margin, natural_frequencies
+from weldplace.robot.modes import HARMONICS, frequency_margins
 from weldplace.threads import kernel_threads
 
 
@@ -47,8 +48,7 @@ def frequency_violation(
     if len(rows) == 0 or margin_pct <= 0:
         return count, shortfall
     with kernel_threads(q[rows].shape[0] * q.shape[1]):  # the thread rule (weldplace.threads)
-        f = natural_frequencies(robot, q[rows])  # compiled (robot.eigen)
-    pct, _, _ = margin(f, rpm, harmonics)
+        pct = frequency_margins(robot, q[rows], rpm, margin_pct, harmonics)  # robot.eigen
     bad = pct < margin_pct
     count[rows] = bad.sum(axis=1)
     shortfall[rows] = np.where(bad, (margin_pct - pct) / margin_pct, 0.0).sum(axis=1)

@@ -26,6 +26,9 @@ from weldplace.jitcache import njit
 JACOBI_TOL = 1e-15
 #: sweeps at most (6×6 converges in 5-7)
 MAX_SWEEPS = 50
+#: `margin_pcts` certifies a margin only with its bands widened by this, relative (the
+#: eigenvalues of the reduction and of Jacobi agree to ~1e-14 of the largest)
+CERTIFY_REL = 1e-9
 
 
 @njit(cache=True)
@@ -105,10 +108,19 @@ def jacobi_eigvalsh(A, w):
 def _pair_eigvals(K, M, L, A, w):
     """Eigenvalues ``w`` of ``K v = λ M v`` (one pair); NaN if ``M`` is not positive
     definite. ``L``, ``A`` scratch ``(n, n)``."""
-    n = K.shape[0]
-    if not _cholesky(M, L):
+    if not _reduce(K, M, L, A):
         w[:] = np.nan
         return
+    jacobi_eigvalsh(A, w)
+
+
+@njit(cache=True)
+def _reduce(K, M, L, A):
+    """``A = L⁻¹ K L⁻ᵀ`` (symmetrised) with ``M = L Lᵀ``: the standard problem of the same
+    eigenvalues; False (``A`` unset) if ``M`` is not positive definite."""
+    n = K.shape[0]
+    if not _cholesky(M, L):
+        return False
     for i in range(n):
         for j in range(n):
             A[i, j] = K[i, j]
@@ -120,7 +132,85 @@ def _pair_eigvals(K, M, L, A, w):
     for i in range(n):
         for j in range(i + 1, n):
             A[i, j] = A[j, i] = 0.5 * (A[i, j] + A[j, i])
-    jacobi_eigvalsh(A, w)
+    return True
+
+
+@njit(cache=True)
+def _tridiagonalize(A, d, e, v, p):
+    """Householder reduction of the symmetric ``A (n, n)`` (overwritten) to the tridiagonal
+    ``d (n,)`` (diagonal), ``e (n − 1,)`` (off-diagonal) of the same eigenvalues (to
+    rounding: a backward-stable reduction). ``v``, ``p (n,)`` scratch."""
+    n = A.shape[0]
+    for k in range(n - 2):
+        d[k] = A[k, k]
+        s = 0.0
+        for i in range(k + 1, n):
+            v[i] = A[i, k]
+            s += v[i] * v[i]
+        alpha = -math.sqrt(s) if v[k + 1] > 0.0 else math.sqrt(s)
+        v[k + 1] -= alpha
+        vv = 0.0
+        for i in range(k + 1, n):
+            vv += v[i] * v[i]
+        e[k] = alpha
+        if vv == 0.0:  # the column is already reduced
+            continue
+        tau = 2.0 / vv
+        c = 0.0
+        for i in range(k + 1, n):  # p = τ A v, then p − (τ/2)(vᵀp) v
+            acc = 0.0
+            for j in range(k + 1, n):
+                acc += A[i, j] * v[j]
+            p[i] = tau * acc
+            c += v[i] * p[i]
+        c *= 0.5 * tau
+        for i in range(k + 1, n):
+            p[i] -= c * v[i]
+        for i in range(k + 1, n):  # A ← H A H = A − v pᵀ − p vᵀ
+            for j in range(k + 1, n):
+                A[i, j] -= v[i] * p[j] + p[i] * v[j]
+    d[n - 2], d[n - 1], e[n - 2] = A[n - 2, n - 2], A[n - 1, n - 1], A[n - 1, n - 2]
+
+
+@njit(cache=True, inline="always")
+def _count_below(d, e, sigma, pivmin):
+    """How many eigenvalues of the tridiagonal ``d``, ``e`` lie below ``sigma``: the
+    negative pivots of ``T − σ I = L D Lᵀ`` (Sylvester; the Sturm count of LAPACK's
+    ``dstebz``, backward stable, a pivot below ``pivmin`` in size taken as −``pivmin``)."""
+    count = 0
+    q = d[0] - sigma
+    for i in range(d.shape[0]):
+        if i > 0:
+            q = d[i] - sigma - e[i - 1] * e[i - 1] / q
+        if abs(q) < pivmin:
+            q = -pivmin
+        if q < 0.0:
+            count += 1
+    return count
+
+
+@njit(cache=True)
+def _margin_met(T, d, e, v, p, count, lo, hi):
+    """Whether none of the lowest ``count`` eigenvalues of the symmetric ``T`` (overwritten)
+    can lie in any band ``[lo[k], hi[k])`` (``hi`` may be inf), each widened by
+    `CERTIFY_REL` of itself and of ``T``'s Frobenius norm: the number of eigenvalues below
+    both ends (`_count_below` on its tridiagonal form), capped at ``count``, is the same."""
+    _tridiagonalize(T, d, e, v, p)
+    n = d.shape[0]
+    big = 0.0
+    for i in range(n):
+        big += d[i] * d[i] + (2.0 * e[i] * e[i] if i < n - 1 else 0.0)
+    slack = CERTIFY_REL * math.sqrt(big)
+    pivmin = 1e-290 * max(1.0, big)
+    for k in range(lo.shape[0]):
+        below = min(_count_below(d, e, lo[k] * (1.0 - CERTIFY_REL) - slack, pivmin), count)
+        if below == count:
+            continue
+        if not math.isfinite(hi[k]):
+            return False
+        if min(_count_below(d, e, hi[k] * (1.0 + CERTIFY_REL) + slack, pivmin), count) != below:
+            return False
+    return True
 
 
 @njit(cache=True, parallel=True)
@@ -250,3 +340,73 @@ def lowest_frequencies(q, stiffness, base, origins, axes, mass, com, G, count):
         for k in range(count):
             f[i, k] = math.sqrt(max(w[k], 0.0)) / (2.0 * math.pi)
     return f
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def margin_pcts(q, stiffness, base, origins, axes, mass, com, G, count, rpm, harmonics, least,
+                chunks):  # fmt: skip
+    """The smallest margin [%] of the lowest ``count`` modes to the spindle harmonics
+    k = 1…``harmonics`` of ``rpm`` (`robot.modes.margin` of `lowest_frequencies`, the same
+    value bit for bit) at poses ``q (m, 6)`` [rad]; +inf where it is certified to be at
+    least ``least`` [%] without solving for the frequencies (`_margin_met`: no eigenvalue
+    among the lowest ``count`` in a band where the margin is below ``least``). NaN where
+    ``q`` is not finite or ``M`` not positive definite. The poses are shared among
+    ``chunks`` parallel chunks, each allocating its scratch once."""
+    m, n = q.shape[0], q.shape[1]
+    out = np.empty(m)
+    p = least / 100.0
+    fs = np.empty(harmonics)
+    lo, hi = np.empty(harmonics), np.empty(harmonics)
+    for k in range(harmonics):  # |k f_s − f| < p f ⟺ k f_s / (1 + p) < f < k f_s / (1 − p)
+        fs[k] = (k + 1) * rpm / 60.0
+        lo[k] = (2.0 * math.pi * fs[k] / (1.0 + p)) ** 2
+        hi[k] = (2.0 * math.pi * fs[k] / (1.0 - p)) ** 2 if p < 1.0 else np.inf
+    chunks = min(m, chunks)
+    for c in prange(chunks):
+        T = np.empty((n + 1, 4, 4))
+        A = np.empty((4, 4))
+        RG = np.empty((n, 3, 3))
+        z = np.empty((n, 3))
+        cc = np.empty((n, 3))
+        Mi = np.empty((n, n))
+        K = np.zeros((n, n))
+        for j in range(n):
+            K[j, j] = stiffness[j]
+        L = np.empty((n, n))
+        S = np.empty((n, n))
+        Tc = np.empty((n, n))
+        w = np.empty(n)
+        e, v, pv = np.empty(n - 1), np.empty(n), np.empty(n)
+        for i in range(c * m // chunks, (c + 1) * m // chunks):
+            out[i] = _pose_margin(q[i], base, origins, axes, mass, com, G, count, harmonics,
+                                  least, fs, lo, hi, T, A, RG, z, cc, Mi, K, L, S, Tc, w, e, v,
+                                  pv)  # fmt: skip
+    return out
+
+
+@njit(cache=True, error_model="numpy")
+def _pose_margin(qi, base, origins, axes, mass, com, G, count, harmonics, least, fs, lo, hi,
+                 T, A, RG, z, cc, Mi, K, L, S, Tc, w, e, v, pv):  # fmt: skip
+    """`margin_pcts` at one pose ``qi (6,)``; the arguments after ``hi`` are scratch."""
+    n = qi.shape[0]
+    for j in range(n):
+        if not np.isfinite(qi[j]):
+            return np.nan
+    _mass_matrix(qi, base, origins, axes, mass, com, G, Mi, T, A, RG, z, cc)
+    if not _reduce(K, Mi, L, S):
+        return np.nan
+    for r in range(n):
+        for k in range(n):
+            Tc[r, k] = S[r, k]
+    if least > 0.0 and _margin_met(Tc, w, e, v, pv, count, lo, hi):
+        return np.inf
+    jacobi_eigvalsh(S, w)
+    best, first = np.inf, np.nan  # as margin(): the first smallest, NaN taken as inf
+    for j in range(count):
+        f = math.sqrt(max(w[j], 0.0)) / (2.0 * math.pi)
+        for k in range(harmonics):
+            r = np.abs(fs[k] - f) / f * 100.0
+            x = np.inf if np.isnan(r) else r
+            if (j == 0 and k == 0) or x < best:
+                best, first = x, r
+    return first

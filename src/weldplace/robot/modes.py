@@ -7,6 +7,7 @@ The flexible-joint model (rigid links, joint stiffness ``K = diag(K_theta)``, Eq
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from weldplace.robot import eigen
@@ -52,10 +53,31 @@ def natural_frequencies(robot: Robot, q: np.ndarray, n: int = N_MODES) -> np.nda
     ``q : (..., 6)`` [rad], compiled (`robot.eigen`): `natural_modes`' frequencies without
     the mode shapes, ~50× faster. NaN where ``q`` is not finite."""
     q = np.asarray(q, dtype=float)
-    mass, com, inertia = link_inertials(robot)
     flat = np.ascontiguousarray(q.reshape(-1, q.shape[-1]))
-    f = eigen.lowest_frequencies(
-        flat,
+    f = eigen.lowest_frequencies(flat, *_compiled_robot(robot), n)
+    return f.reshape(*q.shape[:-1], n)
+
+
+def frequency_margins(
+    robot: Robot, q: np.ndarray, rpm: float, least: float, harmonics: int = HARMONICS,
+    n: int = N_MODES,
+) -> np.ndarray:  # fmt: skip
+    """`margin` ``[0]`` of `natural_frequencies` at poses ``q : (..., 6)`` [rad], bit for bit,
+    but +inf where the margin is certified to be at least ``least`` [%] without solving for
+    the frequencies (`robot.eigen.margin_pcts`: a Sturm count, ~3× cheaper). What the
+    resonance constraint needs: which points break ``least``, and by how much."""
+    q = np.asarray(q, dtype=float)
+    flat = np.ascontiguousarray(q.reshape(-1, q.shape[-1]))
+    pct = eigen.margin_pcts(flat, *_compiled_robot(robot), n, float(rpm), int(harmonics),
+                            float(least), 4 * numba.get_num_threads())  # fmt: skip
+    return pct.reshape(q.shape[:-1])
+
+
+def _compiled_robot(robot: Robot) -> tuple[np.ndarray, ...]:
+    """The robot's arrays as `robot.eigen` takes them: stiffness, base, joint origins and
+    axes, link masses, centres of mass and the Cholesky factors of the inertias."""
+    mass, com, inertia = link_inertials(robot)
+    return (
         np.ascontiguousarray(robot.stiffness, dtype=float),
         np.ascontiguousarray(robot.base, dtype=float),
         np.ascontiguousarray([j.origin for j in robot.joints], dtype=float),
@@ -63,9 +85,7 @@ def natural_frequencies(robot: Robot, q: np.ndarray, n: int = N_MODES) -> np.nda
         np.ascontiguousarray(mass, dtype=float),
         np.ascontiguousarray(com, dtype=float),
         np.ascontiguousarray(np.linalg.cholesky(inertia)),
-        n,
     )
-    return f.reshape(*q.shape[:-1], n)
 
 
 def moving_joints(shape: np.ndarray) -> list[int]:
