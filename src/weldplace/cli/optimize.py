@@ -55,7 +55,7 @@ set_option = click.option(
 @click.command(short_help="Best placement of the weldment (default method multistart).")
 @field_option("method")
 @field_option("seed")
-@field_option("budget", note="Multistart's 750,000 take about 2-4 s.")
+@field_option("budget", note="Multistart stops when its restarts finish: about 5-8 s (2 cores).")
 @set_option
 @click.option(
     "--compensate",
