@@ -143,13 +143,14 @@ def _bend_at(ends, ok, i, m):
 
 
 @njit(cache=True, inline="always")
-def bend(ends, ok, i, m):
+def bend(kink, i, m):
     """Bound [m] on how far the points of capsule ``m`` leave the straight lines between
     their places at points ``i`` and ``i+1``: ``K/8`` (the chord deviation of a path whose
     second derivative is at most K), K `CURVE` × the larger second difference of the
     capsule's ends at the segment's two ends (every capsule point is a fixed convex
-    combination of its ends, so bends no more than they do)."""
-    return CURVE * max(_bend_at(ends, ok, i, m), _bend_at(ends, ok, i + 1, m)) / 8.0
+    combination of its ends, so bends no more than they do); ``kink (n, k)`` holds
+    `_bend_at` per point and capsule (computed once: each point ends two segments)."""
+    return CURVE * max(kink[i, m], kink[i + 1, m]) / 8.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -198,6 +199,10 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
     move = np.zeros((n, k))  # per segment and capsule: D and dev [m]
     dev = np.zeros((n, k))
     need = np.zeros((n, k))  # per point and capsule: the clearance above the margin needed
+    kink = np.empty((n, k))
+    for i in range(n):
+        for m in range(k):
+            kink[i, m] = _bend_at(ends, ok, i, m)
     for i in range(n - 1):
         if code[i] != OK or code[i + 1] != OK:
             continue
@@ -209,7 +214,7 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
                 da += (ends[i + 1, m, r] - ends[i, m, r]) ** 2
                 db += (ends[i + 1, m, 3 + r] - ends[i, m, 3 + r]) ** 2
             move[i, m] = math.sqrt(max(da, db))
-            dev[i, m] = bend(ends, ok, i, m)
+            dev[i, m] = bend(kink, i, m)
             s = move[i, m] + 2.0 * dev[i, m]
             need[i, m] = max(need[i, m], s)
             need[i + 1, m] = max(need[i + 1, m], s)
