@@ -20,6 +20,7 @@ from dataclasses import replace
 import numpy as np
 from numba import prange
 
+from weldplace.cell.collision import fast_sincos
 from weldplace.cell.keepout import box_corners, cell_violation, hull_distance
 from weldplace.cell.meshcell import workpiece_mesh_violation
 from weldplace.cell.meshgrid import BASE, ROW_FRAME, fixture_apart, mesh_intrusion, point_apart
@@ -77,7 +78,9 @@ def joint_allowance(robot: Robot, P, q, seam_poses, tolerance) -> np.ndarray:
 
 @njit(cache=True, parallel=True)
 def _allowance(P, q, pts, h, alpha, a, d, offset, base):
-    """`joint_allowance` for an MDH robot (Eq. 1): per pose the frames, J and ``J⁻¹ t_k``."""
+    """`joint_allowance` for an MDH robot (Eq. 1): per pose the frames, J and ``J⁻¹ t_k``;
+    the joints' sines and cosines in one pass per placement (`collision.fast_sincos`: it
+    vectorises, libm's do not)."""
     m, n = q.shape[0], q.shape[1]
     out = np.empty((m, n, 6))
     deg = math.pi / 180.0
@@ -101,6 +104,10 @@ def _allowance(P, q, pts, h, alpha, a, d, offset, base):
             ]
         )
         axes = np.array([[0.0, 0.0, 1.0], [-sa, ca, 0.0], [ca * cb, sa * cb, -sb]])
+        sq, cq = np.empty((6, n)), np.empty((6, n))
+        for j in range(6):  # one pass over the seam (vectorises)
+            for i in range(n):
+                sq[j, i], cq[j, i] = fast_sincos(q[t, i, j] + offset[j])
         for i in range(n):
             for k in range(3):
                 arm[k] = Rw[k, 0] * pts[i, 0] + Rw[k, 1] * pts[i, 1] + Rw[k, 2] * pts[i, 2]
@@ -109,8 +116,7 @@ def _allowance(P, q, pts, h, alpha, a, d, offset, base):
                 for c in range(4):
                     T[r, c] = base[r, c]
             for j in range(6):
-                th = q[t, i, j] + offset[j]
-                ct, st = math.cos(th), math.sin(th)
+                ct, st = cq[j, i], sq[j, i]
                 # U = T · A_j with A_j = Rx(α) Tx(a) Rz(θ) Tz(d) (Eq. 1), column by column;
                 # rows 0-2 only (row r of U takes row r of T; the last stays 0 0 0 1)
                 for r in range(3):
