@@ -131,9 +131,7 @@ def test_the_vertex_check_is_the_kernels_cell_violation_at_the_64_vertices():
     at_self = p.evaluate(P).cell_violation > 0.0
     for tol in ((0.002, 0.2), (0.010, 1.0)):
         got = vertex_cell_violation(p.kernel_input, P, tol)
-        corners = (P[:, None, :] + half_widths(tol) * VERTICES).reshape(-1, 6)
-        want = p.evaluate(corners).cell_violation.reshape(len(P), 64).max(axis=1)
-        np.testing.assert_array_equal(got, want)
+        np.testing.assert_array_equal(got, _worst_vertex(p, P, tol))
         # clear over the whole box; broken at a vertex only; broken at the placement itself
         assert (got == 0.0).sum() >= 20 and ((got > 0.0) & ~at_self).sum() >= 3, tol
         assert at_self.sum() >= 10
@@ -167,9 +165,7 @@ def test_the_vertex_check_with_a_mesh_beside_the_fixture(tmp_path, monkeypatch):
     at_self = p.evaluate(P).cell_violation > 0.0
     for tol in ((0.002, 0.2), (0.010, 1.0)):
         got = vertex_cell_violation(inp, P, tol)
-        corners = (P[:, None, :] + half_widths(tol) * VERTICES).reshape(-1, 6)
-        want = p.evaluate(corners).cell_violation.reshape(m, 64).max(axis=1)
-        np.testing.assert_array_equal(got, want)
+        np.testing.assert_array_equal(got, _worst_vertex(p, P, tol))
         h = half_widths(tol)
         far = np.linalg.norm(_corners(inp.box), axis=1).max()
         move = np.linalg.norm(h[:3]) + math.radians(h[3:].sum()) * far + 1e-9
@@ -179,6 +175,13 @@ def test_the_vertex_check_with_a_mesh_beside_the_fixture(tmp_path, monkeypatch):
         assert np.all(got[apart & ~at_self] == 0.0)
         assert ((got > 0.0) & ~at_self).sum() >= 2, tol  # broken at a vertex only
     assert at_self.sum() >= 5
+
+
+def _worst_vertex(p, P, tol) -> np.ndarray:
+    """The plain reference of `vertex_cell_violation`: the kernel's own cell violation at
+    each of the 64 vertices of each placement's tolerance box, the largest."""
+    corners = (P[:, None, :] + half_widths(tol) * VERTICES).reshape(-1, 6)
+    return p.evaluate(corners).cell_violation.reshape(len(P), 64).max(axis=1)
 
 
 def _corners(box: np.ndarray) -> np.ndarray:
@@ -307,9 +310,7 @@ def test_the_vertex_check_with_a_mesh_over_the_seam(tmp_path, monkeypatch):
     at_self = p.evaluate(P).cell_violation > 0.0
     for tol in ((0.002, 0.2), (0.008, 0.5)):
         got = vertex_cell_violation(inp, P, tol)
-        corners = (P[:, None, :] + half_widths(tol) * VERTICES).reshape(-1, 6)
-        want = p.evaluate(corners).cell_violation.reshape(m, 64).max(axis=1)
-        np.testing.assert_array_equal(got, want)
+        np.testing.assert_array_equal(got, _worst_vertex(p, P, tol))
         h = half_widths(tol)
         dp, rot = np.linalg.norm(h[:3]), math.radians(h[3:].sum())
         keep = np.zeros(seam.n, bool)

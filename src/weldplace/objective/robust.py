@@ -23,7 +23,7 @@ from numba import prange
 from weldplace.cell.collision import fast_sincos
 from weldplace.cell.keepout import box_corners, cell_violation, hull_distance
 from weldplace.cell.meshcell import workpiece_mesh_violation
-from weldplace.cell.meshgrid import BASE, ROW_FRAME, fixture_apart, mesh_intrusion, point_apart
+from weldplace.cell.meshgrid import fixture_apart, mesh_intrusion, point_apart
 from weldplace.cell.obstacles import obstacle_intrusions
 from weldplace.errors import InputError
 from weldplace.jitcache import njit
@@ -278,12 +278,6 @@ def _vertex_cell(P, h, vertices, seam, box, has_box, radius, height, boxes, cyls
         box_meshes = has_box and meshes.shape[0] > 0
         if box_meshes:
             box_meshes = not fixture_apart(meshes, R, tw, box, _box_move(box, dp, rot))
-        base_meshes = False
-        for j in range(meshes.shape[0]):
-            base_meshes |= meshes[j, ROW_FRAME] == BASE
-        near = np.zeros(n, np.bool_)
-        if base_meshes:
-            _near_meshes(R, tw, seam, meshes, dp, rot, near)
         if not bare:
             idx = np.arange(n)
         else:
@@ -294,7 +288,11 @@ def _vertex_cell(P, h, vertices, seam, box, has_box, radius, height, boxes, cyls
             if n_use == 0 and not box_on:
                 continue  # nothing can reach the floor or keep-out: 0 at every vertex
         pts = np.empty((n_use, 3))
-        mesh_at = np.flatnonzero(near[idx])  # the rows of pts that may meet a base mesh
+        mesh_at = np.empty(0, np.int64)  # the rows of pts that may meet a base mesh
+        if meshes.shape[0] > 0:  # (then idx holds every point)
+            near = np.zeros(n, np.bool_)
+            _near_meshes(R, tw, seam, meshes, dp, rot, near)
+            mesh_at = np.flatnonzero(near)
         mpts = np.empty((mesh_at.shape[0], 3))
         intr = np.empty(boxes.shape[0] + cyls.shape[0])
         X = np.empty(6)

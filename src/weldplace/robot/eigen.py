@@ -309,6 +309,20 @@ def mass_matrices(q, base, origins, axes, mass, com, G):
     return out
 
 
+@njit(cache=True)
+def _pose_scratch(stiffness):
+    """Scratch of one pose's frequencies for ``n = len(stiffness)`` joints: the arrays of
+    `_mass_matrix` (frames, a transform, rotated inertias, axes, centres), ``M``, the
+    diagonal ``K``, and the ``L``, ``A``, ``w`` of `_pair_eigvals`."""
+    n = stiffness.shape[0]
+    K = np.zeros((n, n))
+    for j in range(n):
+        K[j, j] = stiffness[j]
+    return (np.empty((n + 1, 4, 4)), np.empty((4, 4)), np.empty((n, 3, 3)), np.empty((n, 3)),
+            np.empty((n, 3)), np.empty((n, n)), K, np.empty((n, n)), np.empty((n, n)),
+            np.empty(n))  # fmt: skip
+
+
 @njit(cache=True, parallel=True)
 def lowest_frequencies(q, stiffness, base, origins, axes, mass, com, G, count):
     """The lowest ``count`` natural frequencies ``(m, count)`` [Hz], ascending, at poses
@@ -317,18 +331,7 @@ def lowest_frequencies(q, stiffness, base, origins, axes, mass, com, G, count):
     m, n = q.shape[0], q.shape[1]
     f = np.empty((m, count))
     for i in prange(m):
-        T = np.empty((n + 1, 4, 4))
-        A = np.empty((4, 4))
-        RG = np.empty((n, 3, 3))
-        z = np.empty((n, 3))
-        cc = np.empty((n, 3))
-        Mi = np.empty((n, n))
-        K = np.zeros((n, n))
-        for j in range(n):
-            K[j, j] = stiffness[j]
-        L = np.empty((n, n))
-        S = np.empty((n, n))
-        w = np.empty(n)
+        T, A, RG, z, cc, Mi, K, L, S, w = _pose_scratch(stiffness)
         finite = True
         for j in range(n):
             finite &= np.isfinite(q[i, j])
@@ -363,19 +366,8 @@ def margin_pcts(q, stiffness, base, origins, axes, mass, com, G, count, rpm, har
         hi[k] = (2.0 * math.pi * fs[k] / (1.0 - p)) ** 2 if p < 1.0 else np.inf
     chunks = min(m, chunks)
     for c in prange(chunks):
-        T = np.empty((n + 1, 4, 4))
-        A = np.empty((4, 4))
-        RG = np.empty((n, 3, 3))
-        z = np.empty((n, 3))
-        cc = np.empty((n, 3))
-        Mi = np.empty((n, n))
-        K = np.zeros((n, n))
-        for j in range(n):
-            K[j, j] = stiffness[j]
-        L = np.empty((n, n))
-        S = np.empty((n, n))
+        T, A, RG, z, cc, Mi, K, L, S, w = _pose_scratch(stiffness)
         Tc = np.empty((n, n))
-        w = np.empty(n)
         e, v, pv = np.empty(n - 1), np.empty(n), np.empty(n)
         for i in range(c * m // chunks, (c + 1) * m // chunks):
             out[i] = _pose_margin(q[i], base, origins, axes, mass, com, G, count, harmonics,
