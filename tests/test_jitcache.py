@@ -1,5 +1,6 @@
 """The numba cache is keyed on all jitted source (`weldplace.jitcache`): never stale."""
 
+import ast
 import importlib
 import os
 import shutil
@@ -34,6 +35,46 @@ def test_dependencies_are_the_jitted_modules_and_their_imports():
     imported = {"tolerances.py", "objective/layout.py", "objective/codes.py", "robot/capsules.py"}
     assert jitted | imported <= names
     assert "cli/main.py" not in names and "jitcache.py" not in names
+
+
+def _ast_imports(root: Path, text: str) -> set[Path]:
+    """The reference for `jitcache._imports`: every import statement of the module's AST."""
+    found = set()
+    for node in ast.walk(ast.parse(text)):
+        names = []
+        if isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            names = [f"{node.module}.{a.name}" for a in node.names] + [node.module]
+        elif isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        for dotted in names:
+            f = jitcache._module_file(root, dotted) if dotted.startswith(root.name) else None
+            if f is not None:
+                found.add(f)
+    return found
+
+
+def test_the_import_scan_finds_what_the_syntax_tree_holds():
+    """On every module of the package; a docstring that reads as an import may add more."""
+    extra = 0
+    for path in SRC.rglob("*.py"):
+        text = path.read_text(encoding="utf-8")
+        want, got = _ast_imports(SRC, text), jitcache._imports(SRC, text)
+        assert want <= got, path
+        extra += len(got - want)
+    assert extra <= 3  # api.py's docstring example ``import weldplace as wp``
+
+
+def test_the_import_scan_reads_every_form():
+    text = (
+        "from weldplace.cell import (  # a comment\n    distance,\n    keepout as k,\n)\n"
+        "import weldplace.tolerances as tol, weldplace.errors\n"
+        "def f():\n    from weldplace.robot.model import \\\n        Robot\n"
+        "from .codes import Failure\n"
+    )
+    assert jitcache._imports(SRC, text) == _ast_imports(SRC, text) == {
+        SRC / "cell" / "distance.py", SRC / "cell" / "keepout.py", SRC / "cell" / "__init__.py",
+        SRC / "tolerances.py", SRC / "errors.py", SRC / "robot" / "model.py",
+    }  # fmt: skip
 
 
 @pytest.mark.parametrize(

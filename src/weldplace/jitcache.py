@@ -17,10 +17,10 @@ numba's choice as ever (``__pycache__`` beside the source, the user-wide cache, 
 
 from __future__ import annotations
 
-import ast
 import contextlib
 import functools
 import hashlib
+import re
 import threading
 import time
 from pathlib import Path
@@ -46,25 +46,38 @@ def _module_file(root: Path, dotted: str) -> Path | None:
     return None
 
 
-def _imports(root: Path, path: Path, text: str) -> set[Path]:
+#: an import statement at the start of a line (indented too: imports inside functions):
+#: ``from X import NAMES`` (NAMES in parentheses may span lines) or ``import X, Y as Z``
+_IMPORT = re.compile(
+    r"^[ \t]*(?:from[ \t]+([\w.]+)[ \t]+import[ \t]+(\([^)]*\)|[^\n]*)|import[ \t]+([^\n]+))",
+    re.MULTILINE,
+)
+
+
+def _imports(root: Path, text: str) -> set[Path]:
     """The weldplace modules ``path`` imports (``from weldplace.a import b``: ``a/b.py`` if
-    that is a module, else ``a.py`` or ``a/__init__.py``)."""
+    that is a module, else ``a.py`` or ``a/__init__.py``). A scan of the import statements'
+    text (an AST walk took ~0.2 s at every start); text in a string that reads as an import
+    adds a file to the key, never drops one."""
     found = set()
-    try:
-        tree = ast.parse(text, str(path))
-    except SyntaxError:  # being edited: it cannot be imported either, its bytes are hashed
-        return found
-    for node in ast.walk(tree):
-        names = []
-        if isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
-            names = [f"{node.module}.{a.name}" for a in node.names] + [node.module]
-        elif isinstance(node, ast.Import):
-            names = [a.name for a in node.names]
-        for dotted in names:
-            f = _module_file(root, dotted) if dotted.split(".")[0] == root.name else None
+    text = text.replace("\\\n", " ")  # continued lines
+    for m in _IMPORT.finditer(text):
+        module, names, plain = m.group(1), m.group(2), m.group(3)
+        if plain is not None:  # import a.b as c, d
+            dotted = [item.split()[0] for item in _strip(plain).split(",") if item.strip()]
+        else:
+            items = [item.split()[0] for item in _strip(names).split(",") if item.strip()]
+            dotted = [f"{module}.{name}" for name in items] + [module]
+        for name in dotted:
+            f = _module_file(root, name) if name.split(".")[0] == root.name else None
             if f is not None:
                 found.add(f)
     return found
+
+
+def _strip(names: str) -> str:
+    """An import's name list without comments and parentheses."""
+    return re.sub(r"#[^\n]*", "", names).replace("(", " ").replace(")", " ")
 
 
 def dependencies(root: Path = PACKAGE) -> list[Path]:
@@ -75,7 +88,7 @@ def dependencies(root: Path = PACKAGE) -> list[Path]:
         text = path.read_bytes().decode("utf-8", errors="replace")
         if _MARK in text and "njit" in text:
             files.add(path)
-            files |= _imports(root, path, text)
+            files |= _imports(root, text)
     files.discard(root / "jitcache.py")  # its own text compiles into nothing
     return sorted(files)
 

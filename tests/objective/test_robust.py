@@ -13,11 +13,13 @@ from weldplace.errors import InputError
 from weldplace.objective.best_known import KNIFE_EDGE, best_known_table, case_problem
 from weldplace.objective.problem import Problem
 from weldplace.objective.robust import (
+    ALLOWANCE_SCALE,
     RECOMMENDED_TOLERANCE,
     VERTICES,
     box_samples,
     half_widths,
     joint_allowance,
+    joint_shortfall,
     sample_box,
     vertex_cell_violation,
     with_reach_margin,
@@ -89,6 +91,33 @@ def test_joint_allowance_is_the_first_order_change_of_the_joints(coarse_panel):
         dq = (coarse_panel.evaluate(P + e).q[0] - coarse_panel.evaluate(P - e).q[0]) / 2e-3
         fd += np.abs(dq)
     assert np.allclose(allow[0], fd, rtol=1e-4, atol=1e-9)
+
+
+def test_the_shortfall_is_the_allowance_against_the_limits():
+    """`joint_shortfall` (pose by pose, compiled) against its formula on `joint_allowance`:
+    placements around the knife edge, some of whose points run past a limit over the box
+    (q2 at its 90°) and some not, a joint limit pulled in so that many points fail, and a
+    singular pose (θ5 = 0: its allowance is infinite and counts 1e3 a joint)."""
+    p = ProblemSpec(tolerance_mm=0.0, tolerance_deg=0.0, joint_margin_deg=0.0).build()
+    X = KNIFE + np.random.default_rng(3).normal(0.0, [0.01] * 3 + [1.0] * 3, (40, 6))
+    ev = p.evaluate(X)
+    ok = ev.feasible
+    X, q = X[ok], ev.q[ok]
+    lo, hi = p.kernel_input.q_lo.copy(), p.kernel_input.q_hi.copy()
+    q[0, 5, 4] = 0.0  # a wrist singularity at one point
+    seen = set()
+    for tol, pull in ((TOL, 0.0), ((0.01, 1.0), 0.0), (TOL, 0.3)):
+        hi_j = hi.copy()
+        hi_j[0] = min(hi[0], q[:, :, 0].max() + 0.01 - pull)
+        allow = ALLOWANCE_SCALE * joint_allowance(p.kernel_robot, X, q, p.seam.poses, tol)
+        short = allow - np.minimum(q - lo, hi_j - q)
+        over = np.maximum(np.where(np.isfinite(short), short, 1e3), 0.0)
+        points, excess = joint_shortfall(p.kernel_robot, X, q, p.seam.poses, tol, lo, hi_j)
+        assert np.array_equal(points, (over > 0.0).any(axis=2).sum(axis=1))
+        assert np.allclose(excess, over.sum(axis=(1, 2)), rtol=1e-13, atol=0.0)
+        seen |= {int(k > 0) for k in points} | {2 * int(k > 10) for k in points}
+    assert np.isinf(joint_allowance(p.kernel_robot, X[:1], q[:1], p.seam.poses, TOL)[0, 5, 3])
+    assert seen == {0, 1, 2}  # placements with none, some and many points short
 
 
 def test_a_placement_is_feasible_only_over_its_box(coarse_panel):

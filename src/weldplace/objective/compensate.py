@@ -11,7 +11,6 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from weldplace.cell.placement import placement_pose
 from weldplace.errors import InputError, RunError
@@ -80,6 +79,8 @@ class CompensatedPath:
     def rows(self) -> list[dict]:
         """`point_rows` of the commanded path (x/y/z_mm: commanded TCP; q: commanded joints;
         dev_*: the linear deflection there) plus `EXTRA_COLUMNS`."""
+        from scipy.spatial.transform import Rotation  # here: ~0.3 s to import, every command
+
         rows = point_rows(self.commanded, self.placement, self.evaluation)
         r = self.result
         T = placement_pose(self.placement) @ self.problem.seam.poses

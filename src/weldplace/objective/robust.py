@@ -68,21 +68,39 @@ def joint_allowance(robot: Robot, P, q, seam_poses, tolerance) -> np.ndarray:
     A, B, C: ω their axis in the base frame, ``v = ω × (p_i − t_w)``, per degree), and the
     joints by ``J⁻¹ t_k`` (J the geometric Jacobian at q, Eq. 3; a singular J: infinite).
     """
+    return _walk(robot, P, q, seam_poses, tolerance, np.zeros(6), np.zeros(6), 1.0, True)[0]
+
+
+def joint_shortfall(robot: Robot, P, q, seam_poses, tolerance, q_lo, q_hi):
+    """``(points (m,), excess (m,))``: per placement, the seam points at which some joint's
+    allowance (`joint_allowance` × `ALLOWANCE_SCALE`) exceeds its distance to the limits
+    ``q_lo``, ``q_hi (6,)`` [rad], and the sum of those excesses [rad] (a singular point's
+    counts 1e3 a joint); computed pose by pose, without the ``(m, n, 6)`` allowances."""
+    lo, hi = np.asarray(q_lo, float), np.asarray(q_hi, float)
+    return _walk(robot, P, q, seam_poses, tolerance, lo, hi, ALLOWANCE_SCALE, False)[1:]
+
+
+def _walk(robot: Robot, P, q, seam_poses, tolerance, lo, hi, scale, keep):
+    """`_allowance` on the robot's MDH parameters and contiguous float arrays."""
     return _allowance(
         np.ascontiguousarray(P, dtype=float), np.ascontiguousarray(q, dtype=float),
         np.ascontiguousarray(seam_poses[:, :3, 3]), half_widths(tolerance),
         np.asarray(robot.alpha, float), np.asarray(robot.a, float), np.asarray(robot.d, float),
         np.asarray(robot.offset, float), np.ascontiguousarray(robot.base, dtype=float),
+        np.ascontiguousarray(lo), np.ascontiguousarray(hi), float(scale), keep,
     )  # fmt: skip
 
 
 @njit(cache=True, parallel=True)
-def _allowance(P, q, pts, h, alpha, a, d, offset, base):
+def _allowance(P, q, pts, h, alpha, a, d, offset, base, lo, hi, scale, keep):
     """`joint_allowance` for an MDH robot (Eq. 1): per pose the frames, J and ``J⁻¹ t_k``;
     the joints' sines and cosines in one pass per placement (`collision.fast_sincos`: it
-    vectorises, libm's do not)."""
+    vectorises, libm's do not). Returns the allowances ``(m, n, 6)`` where ``keep``, else
+    ``(0, 0, 6)`` and `joint_shortfall`'s points and excess of ``scale`` × them (0 with
+    ``keep``)."""
     m, n = q.shape[0], q.shape[1]
-    out = np.empty((m, n, 6))
+    out = np.empty((m, n, 6) if keep else (0, 0, 6))
+    points, excess = np.zeros(m, np.int64), np.zeros(m)
     deg = math.pi / 180.0
     cal, sal = np.cos(alpha), np.sin(alpha)
     for t in prange(m):
@@ -169,15 +187,23 @@ def _allowance(P, q, pts, h, alpha, a, d, offset, base):
                         if f != 0.0:
                             for k in range(c + 1, 12):
                                 M[r, k] -= f * M[c, k]
+            hit = False
             for j in range(6):
-                if singular:
-                    out[t, i, j] = np.inf
-                else:
+                acc = np.inf
+                if not singular:
                     acc = 0.0
                     for k in range(6):
                         acc += abs(M[j, 6 + k]) * h[k]
+                if keep:
                     out[t, i, j] = acc
-    return out
+                    continue
+                short = scale * acc - min(q[t, i, j] - lo[j], hi[j] - q[t, i, j])
+                short = short if math.isfinite(short) else 1e3
+                if short > 0.0:
+                    hit = True
+                    excess[t] += short
+            points[t] += hit
+    return out, points, excess
 
 
 @njit(cache=True)
@@ -346,15 +372,10 @@ def robust_violation(problem, P, ev) -> np.ndarray:
     the excess [rad], as in Deb's violation; the cell: `CELL_WEIGHT` × the worst vertex's
     intrusion [m] (`vertex_cell_violation`)."""
     inp = problem.kernel_input
-    lo, hi = inp.q_lo, inp.q_hi
-    allow = ALLOWANCE_SCALE * joint_allowance(
-        problem.kernel_robot, P, ev.q, problem.seam.poses, problem.tolerance
+    points, excess = joint_shortfall(
+        problem.kernel_robot, P, ev.q, problem.seam.poses, problem.tolerance, inp.q_lo, inp.q_hi
     )
-    short = allow - np.minimum(ev.q - lo, hi - ev.q)  # (m, n, 6)
-    short = np.where(np.isfinite(short), short, 1e3)
-    over = np.maximum(short, 0.0)
-    points = (over > 0.0).any(axis=2).sum(axis=1)
-    v = points + over.sum(axis=(1, 2))
+    v = points + excess
     cell = vertex_cell_violation(inp, P, problem.tolerance)
     return v + np.where(cell > CELL_TOL, CELL_WEIGHT * cell, 0.0)
 

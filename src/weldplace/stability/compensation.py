@@ -12,7 +12,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from weldplace.robot.model import Robot
 from weldplace.stability.deflection import pose_deflection
@@ -47,6 +46,8 @@ class Compensation:
 
 def twist(Ta: np.ndarray, Tb: np.ndarray) -> np.ndarray:
     """``Ta ⊖ Tb`` ``(..., 6)``: ``[p_a − p_b; rotvec(R_a R_bᵀ)]`` [m, rad], base frame."""
+    from scipy.spatial.transform import Rotation  # here: ~0.3 s to import, every command
+
     dR = Ta[..., :3, :3] @ np.swapaxes(Tb[..., :3, :3], -1, -2)
     rv = Rotation.from_matrix(dR.reshape(-1, 3, 3)).as_rotvec().reshape(*dR.shape[:-2], 3)
     return np.concatenate([Ta[..., :3, 3] - Tb[..., :3, 3], rv], axis=-1)
@@ -54,6 +55,8 @@ def twist(Ta: np.ndarray, Tb: np.ndarray) -> np.ndarray:
 
 def apply_twist(T: np.ndarray, e: np.ndarray) -> np.ndarray:
     """``T ⊕ e`` for poses ``(..., 4, 4)`` and twists ``(..., 6)``."""
+    from scipy.spatial.transform import Rotation  # here: ~0.3 s to import, every command
+
     out = np.array(T, dtype=float, copy=True)
     R = Rotation.from_rotvec(e[..., 3:].reshape(-1, 3)).as_matrix().reshape(*e.shape[:-1], 3, 3)
     out[..., :3, :3] = R @ T[..., :3, :3]
