@@ -126,20 +126,29 @@ def segment_clearance(c0, c1, D, dev):
 
 
 @njit(cache=True, inline="always")
-def _bend_at(ends, ok, i, m):
-    """The larger ``|p[i−1] − 2 p[i] + p[i+1]|`` [m] of the two ends of capsule ``m`` where
-    the three points are fine, else 0."""
-    n = ends.shape[0]
-    if i < 1 or i > n - 2 or not (ok[i - 1] and ok[i] and ok[i + 1]):
-        return 0.0
-    out = 0.0
-    for e in range(2):
-        d = 0.0
-        for r in range(3):
-            x = ends[i - 1, m, 3 * e + r] - 2.0 * ends[i, m, 3 * e + r] + ends[i + 1, m, 3 * e + r]
-            d += x * x
-        out = max(out, math.sqrt(d))
-    return out
+def kinks(ends, ok, kink):
+    """``kink (k, n)``: per capsule and point, the larger ``|p[i−1] − 2 p[i] + p[i+1]|`` [m]
+    of the capsule's two ends where the three points are fine, else 0; ``ends (k, 6, n)``
+    (rows 0-2 one end, 3-5 the other), ``ok (n,)``. The loop over the points reads every
+    row in order and selects instead of branching, so that it vectorises (as one call per
+    point and capsule it cost a third of the kernel's time with collisions)."""
+    k, n = ends.shape[0], ends.shape[2]
+    for m in range(k):
+        kink[m, 0] = 0.0
+        kink[m, n - 1] = 0.0
+        for i in range(1, n - 1):
+            kink[m, i] = 0.0
+        for e in range(2):
+            a, b, c = ends[m, 3 * e], ends[m, 3 * e + 1], ends[m, 3 * e + 2]
+            for i in range(1, n - 1):
+                x = a[i - 1] - 2.0 * a[i] + a[i + 1]
+                d = 0.0 + x * x
+                x = b[i - 1] - 2.0 * b[i] + b[i + 1]
+                d += x * x
+                x = c[i - 1] - 2.0 * c[i] + c[i + 1]
+                d += x * x
+                fine = ok[i - 1] and ok[i] and ok[i + 1]
+                kink[m, i] = max(kink[m, i], math.sqrt(d) if fine else 0.0)
 
 
 @njit(cache=True, inline="always")
@@ -148,9 +157,9 @@ def bend(kink, i, m):
     their places at points ``i`` and ``i+1``: ``K/8`` (the chord deviation of a path whose
     second derivative is at most K), K `CURVE` × the larger second difference of the
     capsule's ends at the segment's two ends (every capsule point is a fixed convex
-    combination of its ends, so bends no more than they do); ``kink (n, k)`` holds
-    `_bend_at` per point and capsule (computed once: each point ends two segments)."""
-    return CURVE * max(kink[i, m], kink[i + 1, m]) / 8.0
+    combination of its ends, so bends no more than they do); ``kink (k, n)`` holds
+    `kinks` per capsule and point (computed once: each point ends two segments)."""
+    return CURVE * max(kink[m, i], kink[m, i + 1]) / 8.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -182,7 +191,7 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
     sc = np.empty((2, 6, n))
     sq, cq = sc[0], sc[1]
     collision.joint_sincos(buf[ROW_Q : ROW_Q + 6], sq, cq)
-    ends = np.empty((n, k, 6))  # capsule ends in the base frame
+    ends = np.empty((k, 6, n))  # capsule ends in the base frame (unset where not ok)
     ok = np.empty(n, dtype=np.bool_)
     for i in range(n):
         ok[i] = code[i] == OK
@@ -192,17 +201,15 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
         for m in range(k):
             pa, pb = collision.capsule_ends(frames, inp.caps, m)
             for r in range(3):
-                ends[i, m, r] = pa[r]
-                ends[i, m, 3 + r] = pb[r]
+                ends[m, r, i] = pa[r]
+                ends[m, 3 + r, i] = pb[r]
     first_mesh = collision.FIRST_OBSTACLE + inp.boxes.shape[0] + inp.cyls.shape[0]
     checked = np.zeros(n, dtype=np.bool_)  # segment i → i+1 checked
     move = np.zeros((n, k))  # per segment and capsule: D and dev [m]
     dev = np.zeros((n, k))
     need = np.zeros((n, k))  # per point and capsule: the clearance above the margin needed
-    kink = np.empty((n, k))
-    for i in range(n):
-        for m in range(k):
-            kink[i, m] = _bend_at(ends, ok, i, m)
+    kink = np.empty((k, n))
+    kinks(ends, ok, kink)
     for i in range(n - 1):
         if code[i] != OK or code[i + 1] != OK:
             continue
@@ -211,8 +218,8 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
             da = 0.0
             db = 0.0
             for r in range(3):
-                da += (ends[i + 1, m, r] - ends[i, m, r]) ** 2
-                db += (ends[i + 1, m, 3 + r] - ends[i, m, 3 + r]) ** 2
+                da += (ends[m, r, i + 1] - ends[m, r, i]) ** 2
+                db += (ends[m, 3 + r, i + 1] - ends[m, 3 + r, i]) ** 2
             move[i, m] = math.sqrt(max(da, db))
             dev[i, m] = bend(kink, i, m)
             s = move[i, m] + 2.0 * dev[i, m]
@@ -226,8 +233,8 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
         best, bw = np.inf, -1
         for m in range(k):
             cut = inp.margin + need[i, m]
-            pa = (ends[i, m, 0], ends[i, m, 1], ends[i, m, 2])
-            pb = (ends[i, m, 3], ends[i, m, 4], ends[i, m, 5])
+            pa = (ends[m, 0, i], ends[m, 1, i], ends[m, 2, i])
+            pb = (ends[m, 3, i], ends[m, 4, i], ends[m, 5, i])
             c, w = collision.capsule_clearance(
                 pa, pb, inp.caps[m, 7], int(inp.caps[m, 0]), Rf, tf, half, centre,
                 inp.has_box, inp.boxes, inp.cyls, spheres, cut, -1, br,

@@ -515,15 +515,19 @@ def _better(k0, k1, b0, b1):
 @njit(cache=True)
 def placement_rotation(P):
     """``Rz(A) · Ry(B) · Rx(C)`` and the translation of a placement ``P (6,)`` [m, °]."""
+    return rotation_in(P, np.empty((3, 3)), np.empty(3))
+
+
+@njit(cache=True)
+def rotation_in(P, R, t):
+    """`placement_rotation` into ``R (3, 3)`` and ``t (3,)``; returns them."""
     deg = math.pi / 180.0
     ca, sa = math.cos(P[3] * deg), math.sin(P[3] * deg)
     cb, sb = math.cos(P[4] * deg), math.sin(P[4] * deg)
     cc, sc = math.cos(P[5] * deg), math.sin(P[5] * deg)
-    R = np.empty((3, 3))
     R[0, 0], R[0, 1], R[0, 2] = ca * cb, ca * sb * sc - sa * cc, ca * sb * cc + sa * sc
     R[1, 0], R[1, 1], R[1, 2] = sa * cb, sa * sb * sc + ca * cc, sa * sb * cc - ca * sc
     R[2, 0], R[2, 1], R[2, 2] = -sb, cb * sc, cb * cc
-    t = np.empty(3)
     t[0], t[1], t[2] = P[0], P[1], P[2]
     return R, t
 

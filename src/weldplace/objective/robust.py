@@ -28,7 +28,7 @@ from weldplace.cell.obstacles import obstacle_intrusions
 from weldplace.errors import InputError
 from weldplace.jitcache import njit
 from weldplace.objective.codes import Failure
-from weldplace.objective.kernel import placement_rotation
+from weldplace.objective.kernel import placement_rotation, rotation_in
 from weldplace.robot.ik import CONFIGURATIONS
 from weldplace.robot.model import Robot
 from weldplace.tolerances import CELL_TOL
@@ -276,6 +276,13 @@ def _box_near_cell(R, tw, box, radius, height, dp, rot):
     return zmin < move or (zmin - move <= height and hull_distance(flat, 8) - move < radius)
 
 
+@njit(cache=True, inline="always")
+def _turn(vertices, v):
+    """Which of the 8 sign patterns of A, B, C vertex ``v`` takes (bits 2, 1, 0: + where
+    set): its rotation is computed once for the 8 vertices that share it."""
+    return (vertices[v, 3] > 0.0) * 4 + (vertices[v, 4] > 0.0) * 2 + (vertices[v, 5] > 0.0)
+
+
 @njit(cache=True, parallel=True)
 def _vertex_cell(P, h, vertices, seam, box, has_box, radius, height, boxes, cyls, meshes,
                  mesh_values, mesh_vertices):  # fmt: skip
@@ -322,11 +329,18 @@ def _vertex_cell(P, h, vertices, seam, box, has_box, radius, height, boxes, cyls
         mpts = np.empty((mesh_at.shape[0], 3))
         intr = np.empty(boxes.shape[0] + cyls.shape[0])
         X = np.empty(6)
+        Rs = np.empty((8, 3, 3))  # the rotation of each sign pattern of A, B, C (`_turn`)
+        for k in range(3):
+            X[k] = P[t, k]
+        for a in range(8):
+            for k in range(3, 6):
+                X[k] = P[t, k] + (1.0 if a >> (5 - k) & 1 else -1.0) * h[k]
+            rotation_in(X, Rs[a], tw)
         worst = 0.0
         for v in range(nv):
-            for k in range(6):
-                X[k] = P[t, k] + vertices[v, k] * h[k]
-            R, tw = placement_rotation(X)
+            for k in range(3):
+                tw[k] = P[t, k] + vertices[v, k] * h[k]
+            R = Rs[_turn(vertices, v)]
             for u in range(n_use):
                 i = idx[u]
                 for k in range(3):
