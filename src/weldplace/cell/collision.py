@@ -84,34 +84,82 @@ def joint_sincos(buf, sq, cq):
             srow[i], crow[i] = fast_sincos(row[i])
 
 
-@njit(cache=True, inline="always")
-def link_frames(sq, cq, i, origins, tool, n_frames, frames, A):
-    """Frames 1..``n_frames`` (7 = TCP) in the robot base frame at seam point ``i``, from
-    the joint angles' ``sq``, ``cq (6, n)`` (`joint_sincos`): ``T_j = T_{j-1} · origin_j ·
-    Rz(q_j)`` (`Joint.origin`), into ``frames (8, 4, 4)`` whose ``frames[0]`` holds the base
-    (MDH frame 0 in the base frame); ``A (4, 4)`` is scratch. No allocation: this runs per
-    seam point."""
+@njit(cache=True)
+def capsule_ends(sq, cq, origins, tool, n_frames, base, caps, F, ends):
+    """The ends of every capsule at every seam point, base frame [m], into ``ends (k, 6,
+    n)`` (rows 0-2 the first end, 3-5 the second), from the joint angles' ``sq``, ``cq (6,
+    n)`` (`joint_sincos`): the frames ``T_j = T_{j-1} · origin_j · Rz(q_j)`` (`Joint.origin`,
+    ``T_0`` = ``base``, MDH frame 0 in the base frame; 7: the TCP, ``T_6 · tool``) into
+    ``F (8, 12, n)`` (rows 0-2 of each, row-major), then each capsule's ends in its frame
+    placed by it. Point by point within each row, in loops over the seam that vectorise
+    (per point as 4×4 products this cost twice as much); every point is computed, the
+    kernel reads those it checks."""
+    n = sq.shape[1]
+    for e in range(12):
+        v = base[e // 4, e % 4]
+        for i in range(n):
+            F[0, e, i] = v
     for j in range(min(n_frames, 6)):
-        c, s = cq[j, i], sq[j, i]
-        for r in range(3):  # A = origin · Rz(q), rows 0-2 (the last is 0 0 0 1)
-            A[r, 0] = origins[j, r, 0] * c + origins[j, r, 1] * s
-            A[r, 1] = origins[j, r, 1] * c - origins[j, r, 0] * s
-            A[r, 2] = origins[j, r, 2]
-            A[r, 3] = origins[j, r, 3]
-        _product(frames, j, A, j + 1)
+        o00, o01, o02, o03 = origins[j, 0, 0], origins[j, 0, 1], origins[j, 0, 2], origins[j, 0, 3]
+        o10, o11, o12, o13 = origins[j, 1, 0], origins[j, 1, 1], origins[j, 1, 2], origins[j, 1, 3]
+        o20, o21, o22, o23 = origins[j, 2, 0], origins[j, 2, 1], origins[j, 2, 2], origins[j, 2, 3]
+        src, dst, cr, sr = F[j], F[j + 1], cq[j], sq[j]
+        for i in range(n):  # T_{j+1} = T_j · A, A = origin · Rz(q) (rows 0-2; the last 0 0 0 1)
+            c, s = cr[i], sr[i]
+            a00, a01 = o00 * c + o01 * s, o01 * c - o00 * s
+            a10, a11 = o10 * c + o11 * s, o11 * c - o10 * s
+            a20, a21 = o20 * c + o21 * s, o21 * c - o20 * s
+            for r in range(3):
+                x0, x1, x2 = src[4 * r, i], src[4 * r + 1, i], src[4 * r + 2, i]
+                dst[4 * r, i] = x0 * a00 + x1 * a10 + x2 * a20
+                dst[4 * r + 1, i] = x0 * a01 + x1 * a11 + x2 * a21
+                dst[4 * r + 2, i] = x0 * o02 + x1 * o12 + x2 * o22
+                dst[4 * r + 3, i] = x0 * o03 + x1 * o13 + x2 * o23 + src[4 * r + 3, i]
     if n_frames >= TOOL_FRAME:
-        _product(frames, 6, tool, TOOL_FRAME)
+        src, dst = F[6], F[TOOL_FRAME]
+        for r in range(3):
+            for c in range(4):
+                y0, y1, y2 = tool[0, c], tool[1, c], tool[2, c]
+                for i in range(n):
+                    v = src[4 * r, i] * y0 + src[4 * r + 1, i] * y1 + src[4 * r + 2, i] * y2
+                    dst[4 * r + c, i] = v + src[4 * r + 3, i] if c == 3 else v
+    for m in range(caps.shape[0]):
+        G = F[int(caps[m, 0])]
+        for e in range(2):
+            p0, p1, p2 = caps[m, 1 + 3 * e], caps[m, 2 + 3 * e], caps[m, 3 + 3 * e]
+            for r in range(3):
+                out, g0, g1 = ends[m, 3 * e + r], G[4 * r], G[4 * r + 1]
+                g2, g3 = G[4 * r + 2], G[4 * r + 3]
+                for i in range(n):
+                    out[i] = (g0[i] * p0 + g1[i] * p1 + g2[i] * p2) + g3[i]
+
+
+@njit(cache=True)
+def capsules_at(q, Rf, tf, box, spheres, origins, tool, n_frames, base, caps):
+    """What the clearance checks of the capsules at the seam points need, once per
+    placement: ``(ends, spheres, half, centre)``, the capsules' ends at the joint angles
+    ``q (6, n)`` [rad] (`capsule_ends`), a copy of the bounding ``spheres`` with the
+    fixture's placed by ``(Rf, tf)``, and the fixture ``box``'s half sizes and centre in the
+    workpiece frame (tuples). Row 0 of the spheres from column 4 on is the callers' scratch."""
+    n = q.shape[1]
+    sc = np.empty((2, 6, n))
+    joint_sincos(q, sc[0], sc[1])
+    ends = np.empty((caps.shape[0], 6, n))
+    capsule_ends(sc[0], sc[1], origins, tool, n_frames, base, caps, np.empty((8, 12, n)), ends)
+    spheres = spheres.copy()
+    lo, hi = box[0], box[1]
+    half = (0.5 * (hi[0] - lo[0]), 0.5 * (hi[1] - lo[1]), 0.5 * (hi[2] - lo[2]))
+    centre = (0.5 * (hi[0] + lo[0]), 0.5 * (hi[1] + lo[1]), 0.5 * (hi[2] + lo[2]))
+    for k in range(3):
+        spheres[0, k] = Rf[k, 0] * centre[0] + Rf[k, 1] * centre[1] + Rf[k, 2] * centre[2] + tf[k]
+    return ends, spheres, half, centre
 
 
 @njit(cache=True, inline="always")
-def _product(F, j, Y, k):
-    """``F[k] = F[j] · Y`` for homogeneous transforms (rows 0-2; row 3 stays 0 0 0 1)."""
-    for r in range(3):
-        x0, x1, x2 = F[j, r, 0], F[j, r, 1], F[j, r, 2]
-        F[k, r, 0] = x0 * Y[0, 0] + x1 * Y[1, 0] + x2 * Y[2, 0]
-        F[k, r, 1] = x0 * Y[0, 1] + x1 * Y[1, 1] + x2 * Y[2, 1]
-        F[k, r, 2] = x0 * Y[0, 2] + x1 * Y[1, 2] + x2 * Y[2, 2]
-        F[k, r, 3] = x0 * Y[0, 3] + x1 * Y[1, 3] + x2 * Y[2, 3] + F[j, r, 3]
+def ends_at(ends, m, i):
+    """The ends (tuples, base frame [m]) of capsule ``m`` at point ``i`` (`capsule_ends`)."""
+    a = (ends[m, 0, i], ends[m, 1, i], ends[m, 2, i])
+    return a, (ends[m, 3, i], ends[m, 4, i], ends[m, 5, i])
 
 
 @njit(cache=True, inline="always")
@@ -134,24 +182,6 @@ def _in_frame(R, t, c, p):
         R[0, 1] * x + R[1, 1] * y + R[2, 1] * z - c[1],
         R[0, 2] * x + R[1, 2] * y + R[2, 2] * z - c[2],
     )
-
-
-@njit(cache=True, inline="always")
-def capsule_ends(frames, caps, k):
-    """The end points (tuples, base frame [m]) of capsule ``k`` of ``caps`` placed by
-    ``frames`` (its frame's rows 0-2)."""
-    f = int(caps[k, 0])
-    pa = (caps[k, 1], caps[k, 2], caps[k, 3])
-    pb = (caps[k, 4], caps[k, 5], caps[k, 6])
-    a0 = frames[f, 0, 0] * pa[0] + frames[f, 0, 1] * pa[1] + frames[f, 0, 2] * pa[2]
-    a1 = frames[f, 1, 0] * pa[0] + frames[f, 1, 1] * pa[1] + frames[f, 1, 2] * pa[2]
-    a2 = frames[f, 2, 0] * pa[0] + frames[f, 2, 1] * pa[1] + frames[f, 2, 2] * pa[2]
-    b0 = frames[f, 0, 0] * pb[0] + frames[f, 0, 1] * pb[1] + frames[f, 0, 2] * pb[2]
-    b1 = frames[f, 1, 0] * pb[0] + frames[f, 1, 1] * pb[1] + frames[f, 1, 2] * pb[2]
-    b2 = frames[f, 2, 0] * pb[0] + frames[f, 2, 1] * pb[1] + frames[f, 2, 2] * pb[2]
-    a = (a0 + frames[f, 0, 3], a1 + frames[f, 1, 3], a2 + frames[f, 2, 3])
-    b = (b0 + frames[f, 0, 3], b1 + frames[f, 1, 3], b2 + frames[f, 2, 3])
-    return a, b
 
 
 @njit(cache=True, inline="always")
@@ -203,9 +233,10 @@ def capsule_clearance(
 
 @njit(cache=True, inline="always")
 def point_clearance(
-    frames, caps, Rf, tf, half, centre_f, has_box, boxes, cyls, spheres, cutoff, br
+    ends, i, caps, Rf, tf, half, centre_f, has_box, boxes, cyls, spheres, cutoff, br
 ):
-    """Smallest clearance [m] of the capsules ``caps`` placed by ``frames`` to the fixture
+    """Smallest clearance [m] at point ``i`` of the capsules ``caps`` (their ``ends`` from
+    `capsule_ends`) to the fixture
     box (``Rf``, ``tf`` its base-frame pose, ``half`` its half sizes, ``centre_f`` its
     centre in the workpiece frame: tuples), the obstacles and the floor; returns
     ``(clearance, code)`` with code ``frame + TARGET_STRIDE · target``; a clearance of
@@ -220,7 +251,7 @@ def point_clearance(
     """
     best, code = cutoff, -1
     for k in range(caps.shape[0]):
-        a, b = capsule_ends(frames, caps, k)
+        a, b = ends_at(ends, k, i)
         best, code = capsule_clearance(
             a, b, caps[k, 7], int(caps[k, 0]), Rf, tf, half, centre_f, has_box, boxes, cyls,
             spheres, best, code, br,

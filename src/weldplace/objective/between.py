@@ -170,39 +170,20 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
     At every point otherwise fine, a clearance below ``inp.margin`` is a `COLLISION` as in
     the kernel; along a segment between two such points, a capsule whose
     `segment_clearance` falls below it is a `COLLISION` at the end where that capsule is
-    nearer (``amount`` the bound [m]). The link frames are computed once per point; each
-    capsule's clearance (`collision.capsule_clearance`) is wanted only below the margin plus
+    nearer (``amount`` the bound [m]). The capsules' ends are placed once for the whole seam
+    (`collision.capsules_at`); each capsule's clearance (`collision.capsule_clearance`) is wanted only below the margin plus
     what its segments need (``need``): its search stops there.
     """
     n = buf.shape[1]
     k = inp.caps.shape[0]
-    frames = np.zeros((9, 4, 4))
-    for r in range(4):
-        for c in range(4):
-            frames[0, r, c] = inp.base[r, c]
-    A = frames[8]
-    spheres = inp.spheres.copy()
+    ends, spheres, half, centre = collision.capsules_at(
+        buf[ROW_Q : ROW_Q + 6], Rf, tf, inp.box, inp.spheres, inp.origins, inp.tool,
+        inp.n_frames, inp.base, inp.caps,
+    )  # fmt: skip
     br = spheres[0, 4:]
-    lo, hi = inp.box[0], inp.box[1]
-    half = (0.5 * (hi[0] - lo[0]), 0.5 * (hi[1] - lo[1]), 0.5 * (hi[2] - lo[2]))
-    centre = (0.5 * (hi[0] + lo[0]), 0.5 * (hi[1] + lo[1]), 0.5 * (hi[2] + lo[2]))
-    for a in range(3):
-        spheres[0, a] = Rf[a, 0] * centre[0] + Rf[a, 1] * centre[1] + Rf[a, 2] * centre[2] + tf[a]
-    sc = np.empty((2, 6, n))
-    sq, cq = sc[0], sc[1]
-    collision.joint_sincos(buf[ROW_Q : ROW_Q + 6], sq, cq)
-    ends = np.empty((k, 6, n))  # capsule ends in the base frame (unset where not ok)
     ok = np.empty(n, dtype=np.bool_)
     for i in range(n):
         ok[i] = code[i] == OK
-        if not ok[i]:
-            continue
-        collision.link_frames(sq, cq, i, inp.origins, inp.tool, inp.n_frames, frames, A)
-        for m in range(k):
-            pa, pb = collision.capsule_ends(frames, inp.caps, m)
-            for r in range(3):
-                ends[m, r, i] = pa[r]
-                ends[m, 3 + r, i] = pb[r]
     first_mesh = collision.FIRST_OBSTACLE + inp.boxes.shape[0] + inp.cyls.shape[0]
     checked = np.zeros(n, dtype=np.bool_)  # segment i → i+1 checked
     move = np.zeros((n, k))  # per segment and capsule: D and dev [m]
@@ -233,8 +214,7 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
         best, bw = np.inf, -1
         for m in range(k):
             cut = inp.margin + need[i, m]
-            pa = (ends[m, 0, i], ends[m, 1, i], ends[m, 2, i])
-            pb = (ends[m, 3, i], ends[m, 4, i], ends[m, 5, i])
+            pa, pb = collision.ends_at(ends, m, i)
             c, w = collision.capsule_clearance(
                 pa, pb, inp.caps[m, 7], int(inp.caps[m, 0]), Rf, tf, half, centre,
                 inp.has_box, inp.boxes, inp.cyls, spheres, cut, -1, br,

@@ -465,32 +465,21 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
     frame + `collision.TARGET_STRIDE` × target; ``amount``: the clearance [m]);
     ``excess`` gains the shortfall [m]. ``Rf``, ``tf`` place the fixture in the base frame."""
     n = buf.shape[1]
-    frames = np.zeros((9, 4, 4))  # 0: base, 1-6: links, 7: TCP, 8: scratch
-    for r in range(4):  # element by element: an array copy compiles numba's shape check
-        for k in range(4):
-            frames[0, r, k] = inp.base[r, k]
-    A = frames[8]
-    spheres = inp.spheres.copy()
+    ends, spheres, half, centre = collision.capsules_at(
+        buf[ROW_Q : ROW_Q + 6], Rf, tf, inp.box, inp.spheres, inp.origins, inp.tool,
+        inp.n_frames, inp.base, inp.caps,
+    )  # fmt: skip
     br = spheres[0, 4:]  # scratch (its row holds 4 + 11 values)
-    lo, hi = inp.box[0], inp.box[1]
-    half = (0.5 * (hi[0] - lo[0]), 0.5 * (hi[1] - lo[1]), 0.5 * (hi[2] - lo[2]))
-    centre = (0.5 * (hi[0] + lo[0]), 0.5 * (hi[1] + lo[1]), 0.5 * (hi[2] + lo[2]))
-    for k in range(3):
-        spheres[0, k] = Rf[k, 0] * centre[0] + Rf[k, 1] * centre[1] + Rf[k, 2] * centre[2] + tf[k]
-    sc = np.empty((2, 6, n))
-    sq, cq = sc[0], sc[1]
-    collision.joint_sincos(buf[ROW_Q : ROW_Q + 6], sq, cq)
     first_mesh = collision.FIRST_OBSTACLE + inp.boxes.shape[0] + inp.cyls.shape[0]
     for i in range(n):
         if code[i] != OK:
             continue
-        collision.link_frames(sq, cq, i, inp.origins, inp.tool, inp.n_frames, frames, A)
         c, what = collision.point_clearance(
-            frames, inp.caps, Rf, tf, half, centre, inp.has_box, inp.boxes, inp.cyls, spheres,
+            ends, i, inp.caps, Rf, tf, half, centre, inp.has_box, inp.boxes, inp.cyls, spheres,
             inp.margin, br,
         )  # fmt: skip
         for m in range(inp.caps.shape[0] if inp.meshes.shape[0] > 0 else 0):  # meshes
-            pa, pb = collision.capsule_ends(frames, inp.caps, m)
+            pa, pb = collision.ends_at(ends, m, i)
             c, what = mesh_clearance(
                 inp.meshes, inp.mesh_values, Rf, tf, pa, pb, inp.caps[m, 7], c, what,
                 int(inp.caps[m, 0]), first_mesh,
