@@ -171,8 +171,9 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
     the kernel; along a segment between two such points, a capsule whose
     `segment_clearance` falls below it is a `COLLISION` at the end where that capsule is
     nearer (``amount`` the bound [m]). The capsules' ends are placed once for the whole seam
-    (`collision.capsules_at`); each capsule's clearance (`collision.capsule_clearance`) is wanted only below the margin plus
-    what its segments need (``need``): its search stops there.
+    (`collision.capsules_at`); each capsule's clearance (`collision.capsule_clearance`) is
+    wanted only below the margin plus what its segments need (``need``): its search stops
+    there.
     """
     n = buf.shape[1]
     k = inp.caps.shape[0]

@@ -94,20 +94,18 @@ def _walk(robot: Robot, P, q, seam_poses, tolerance, lo, hi, scale, keep):
 @njit(cache=True, parallel=True)
 def _allowance(P, q, pts, h, alpha, a, d, offset, base, lo, hi, scale, keep):
     """`joint_allowance` for an MDH robot (Eq. 1): per pose the frames, J and ``J⁻¹ t_k``;
-    the joints' sines and cosines in one pass per placement (`collision.fast_sincos`: it
-    vectorises, libm's do not). Returns the allowances ``(m, n, 6)`` where ``keep``, else
-    ``(0, 0, 6)`` and `joint_shortfall`'s points and excess of ``scale`` × them (0 with
-    ``keep``)."""
+    the joints' sines and cosines and the frames in passes over the seam per placement
+    (rows of points: they vectorise; `collision.fast_sincos`, as libm's do not). Returns the
+    allowances ``(m, n, 6)`` where ``keep``, else ``(0, 0, 6)`` and `joint_shortfall`'s
+    points and excess of ``scale`` × them (0 with ``keep``)."""
     m, n = q.shape[0], q.shape[1]
     out = np.empty((m, n, 6) if keep else (0, 0, 6))
     points, excess = np.zeros(m, np.int64), np.zeros(m)
     deg = math.pi / 180.0
     cal, sal = np.cos(alpha), np.sin(alpha)
     for t in prange(m):
-        T = np.empty((4, 4))
-        U = np.empty((4, 4))
-        Z = np.empty((6, 3))
-        Org = np.empty((6, 3))
+        Fr = np.empty((12, n))  # per point the frame so far, rows 0-2 of T row-major
+        ZO = np.empty((6, 6, n))  # per joint and point: its axis z, then its origin
         M = np.empty((6, 12))  # [J | twists]
         arm = np.empty(3)
         p = np.empty(3)
@@ -126,32 +124,32 @@ def _allowance(P, q, pts, h, alpha, a, d, offset, base, lo, hi, scale, keep):
         for j in range(6):  # one pass over the seam (vectorises)
             for i in range(n):
                 sq[j, i], cq[j, i] = fast_sincos(q[t, i, j] + offset[j])
+        for e in range(12):
+            v = base[e // 4, e % 4]
+            for i in range(n):
+                Fr[e, i] = v
+        for j in range(6):
+            cj, sj, aj, dj = cal[j], sal[j], a[j], d[j]
+            for i in range(n):  # the frames, point by point in each row (vectorises)
+                ct, st = cq[j, i], sq[j, i]
+                # T · A_j with A_j = Rx(α) Tx(a) Rz(θ) Tz(d) (Eq. 1), column by column; rows
+                # 0-2 only (row r of the product takes row r of T; the last stays 0 0 0 1)
+                for r in range(3):
+                    t0, t1 = Fr[4 * r, i], Fr[4 * r + 1, i]
+                    t2, t3 = Fr[4 * r + 2, i], Fr[4 * r + 3, i]
+                    Fr[4 * r, i] = t0 * ct + t1 * st * cj + t2 * st * sj
+                    Fr[4 * r + 1, i] = -t0 * st + t1 * ct * cj + t2 * ct * sj
+                    u2 = -t1 * sj + t2 * cj
+                    u3 = t0 * aj - t1 * sj * dj + t2 * cj * dj + t3
+                    Fr[4 * r + 2, i], Fr[4 * r + 3, i] = u2, u3
+                    ZO[j, r, i], ZO[j, 3 + r, i] = u2, u3
         for i in range(n):
             for k in range(3):
                 arm[k] = Rw[k, 0] * pts[i, 0] + Rw[k, 1] * pts[i, 1] + Rw[k, 2] * pts[i, 2]
                 p[k] = arm[k] + P[t, k]
-            for r in range(4):
-                for c in range(4):
-                    T[r, c] = base[r, c]
             for j in range(6):
-                ct, st = cq[j, i], sq[j, i]
-                # U = T · A_j with A_j = Rx(α) Tx(a) Rz(θ) Tz(d) (Eq. 1), column by column;
-                # rows 0-2 only (row r of U takes row r of T; the last stays 0 0 0 1)
-                for r in range(3):
-                    t0, t1, t2, t3 = T[r, 0], T[r, 1], T[r, 2], T[r, 3]
-                    U[r, 0] = t0 * ct + t1 * st * cal[j] + t2 * st * sal[j]
-                    U[r, 1] = -t0 * st + t1 * ct * cal[j] + t2 * ct * sal[j]
-                    U[r, 2] = -t1 * sal[j] + t2 * cal[j]
-                    U[r, 3] = t0 * a[j] - t1 * sal[j] * d[j] + t2 * cal[j] * d[j] + t3
-                for r in range(3):
-                    for c in range(4):
-                        T[r, c] = U[r, c]
-                for k in range(3):
-                    Z[j, k] = T[k, 2]
-                    Org[j, k] = T[k, 3]
-            for j in range(6):
-                rx, ry, rz = p[0] - Org[j, 0], p[1] - Org[j, 1], p[2] - Org[j, 2]
-                zx, zy, zz = Z[j, 0], Z[j, 1], Z[j, 2]
+                rx, ry, rz = p[0] - ZO[j, 3, i], p[1] - ZO[j, 4, i], p[2] - ZO[j, 5, i]
+                zx, zy, zz = ZO[j, 0, i], ZO[j, 1, i], ZO[j, 2, i]
                 M[0, j], M[1, j], M[2, j] = zy * rz - zz * ry, zz * rx - zx * rz, zx * ry - zy * rx
                 M[3, j], M[4, j], M[5, j] = zx, zy, zz
             for r in range(6):
