@@ -89,11 +89,11 @@ def capsule_ends(sq, cq, origins, tool, n_frames, base, caps, F, ends):
     """The ends of every capsule at every seam point, base frame [m], into ``ends (k, 6,
     n)`` (rows 0-2 the first end, 3-5 the second), from the joint angles' ``sq``, ``cq (6,
     n)`` (`joint_sincos`): the frames ``T_j = T_{j-1} · origin_j · Rz(q_j)`` (`Joint.origin`,
-    ``T_0`` = ``base``, MDH frame 0 in the base frame; 7: the TCP, ``T_6 · tool``) into
-    ``F (8, 12, n)`` (rows 0-2 of each, row-major), then each capsule's ends in its frame
-    placed by it. Point by point within each row, in loops over the seam that vectorise
-    (per point as 4×4 products this cost twice as much); every point is computed, the
-    kernel reads those it checks."""
+    ``T_0`` = ``base``, MDH frame 0 in the base frame; 7: the TCP, ``T_6 · tool``), each
+    into one of the two buffers of ``F (2, 12, n)`` (rows 0-2, row-major) from the other,
+    then the ends of the capsules on it. Point by point within each row, in loops over the
+    seam that vectorise (per point as 4×4 products this cost twice as much); every point is
+    computed, the kernel reads those it checks."""
     n = sq.shape[1]
     for e in range(12):
         v = base[e // 4, e % 4]
@@ -103,7 +103,7 @@ def capsule_ends(sq, cq, origins, tool, n_frames, base, caps, F, ends):
         o00, o01, o02, o03 = origins[j, 0, 0], origins[j, 0, 1], origins[j, 0, 2], origins[j, 0, 3]
         o10, o11, o12, o13 = origins[j, 1, 0], origins[j, 1, 1], origins[j, 1, 2], origins[j, 1, 3]
         o20, o21, o22, o23 = origins[j, 2, 0], origins[j, 2, 1], origins[j, 2, 2], origins[j, 2, 3]
-        src, dst, cr, sr = F[j], F[j + 1], cq[j], sq[j]
+        src, dst, cr, sr = F[j % 2], F[(j + 1) % 2], cq[j], sq[j]
         for i in range(n):  # T_{j+1} = T_j · A, A = origin · Rz(q) (rows 0-2; the last 0 0 0 1)
             c, s = cr[i], sr[i]
             a00, a01 = o00 * c + o01 * s, o01 * c - o00 * s
@@ -115,22 +115,30 @@ def capsule_ends(sq, cq, origins, tool, n_frames, base, caps, F, ends):
                 dst[4 * r + 1, i] = x0 * a01 + x1 * a11 + x2 * a21
                 dst[4 * r + 2, i] = x0 * o02 + x1 * o12 + x2 * o22
                 dst[4 * r + 3, i] = x0 * o03 + x1 * o13 + x2 * o23 + src[4 * r + 3, i]
+        _ends_on(dst, j + 1, caps, ends)
     if n_frames >= TOOL_FRAME:
-        src, dst = F[6], F[TOOL_FRAME]
+        src, dst = F[0], F[1]  # frame 6 is in F[0]
         for r in range(3):
             for c in range(4):
                 y0, y1, y2 = tool[0, c], tool[1, c], tool[2, c]
                 for i in range(n):
                     v = src[4 * r, i] * y0 + src[4 * r + 1, i] * y1 + src[4 * r + 2, i] * y2
                     dst[4 * r + c, i] = v + src[4 * r + 3, i] if c == 3 else v
+        _ends_on(dst, TOOL_FRAME, caps, ends)
+
+
+@njit(cache=True, inline="always")
+def _ends_on(G, frame, caps, ends):
+    """`capsule_ends` of the capsules on ``frame``, placed by its rows ``G (12, n)``."""
     for m in range(caps.shape[0]):
-        G = F[int(caps[m, 0])]
+        if int(caps[m, 0]) != frame:
+            continue
         for e in range(2):
             p0, p1, p2 = caps[m, 1 + 3 * e], caps[m, 2 + 3 * e], caps[m, 3 + 3 * e]
             for r in range(3):
                 out, g0, g1 = ends[m, 3 * e + r], G[4 * r], G[4 * r + 1]
                 g2, g3 = G[4 * r + 2], G[4 * r + 3]
-                for i in range(n):
+                for i in range(out.shape[0]):
                     out[i] = (g0[i] * p0 + g1[i] * p1 + g2[i] * p2) + g3[i]
 
 
@@ -145,7 +153,7 @@ def capsules_at(q, Rf, tf, box, spheres, origins, tool, n_frames, base, caps):
     sc = np.empty((2, 6, n))
     joint_sincos(q, sc[0], sc[1])
     ends = np.empty((caps.shape[0], 6, n))
-    capsule_ends(sc[0], sc[1], origins, tool, n_frames, base, caps, np.empty((8, 12, n)), ends)
+    capsule_ends(sc[0], sc[1], origins, tool, n_frames, base, caps, np.empty((2, 12, n)), ends)
     spheres = spheres.copy()
     lo, hi = box[0], box[1]
     half = (0.5 * (hi[0] - lo[0]), 0.5 * (hi[1] - lo[1]), 0.5 * (hi[2] - lo[2]))
