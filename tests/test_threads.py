@@ -64,3 +64,33 @@ def test_the_tolerance_box_check_follows_the_rule(monkeypatch):
     assert seen == [1, numba.get_num_threads()]
     monkeypatch.setattr("weldplace.threads.SMALL_WORK", 10**12)  # every call on one thread
     assert np.array_equal(problem.fitness(big), all_threads)
+
+
+def _blas_threads() -> set[int]:
+    from threadpoolctl import threadpool_info
+
+    return {p["num_threads"] for p in threadpool_info() if p["user_api"] == "blas"}
+
+
+def test_searches_run_with_numpys_blas_on_one_thread():
+    """`one_blas_thread` holds BLAS to one thread inside a search (every objective call of
+    `Optimizer.minimize` sees it) and gives the setting back after."""
+    from threadpoolctl import threadpool_limits
+
+    from weldplace.optimize import make
+    from weldplace.threads import one_blas_thread
+
+    seen = []
+
+    def fn(X):
+        seen.append(_blas_threads())
+        return np.sum((X - 0.3) ** 2, axis=1)
+
+    with threadpool_limits(limits=2, user_api="blas"):  # as on a 2-core machine
+        assert _blas_threads() == {2}
+        with one_blas_thread():
+            assert _blas_threads() == {1}
+        assert _blas_threads() == {2}
+        make("de").minimize(fn, np.zeros(3), np.ones(3), 200, 0)
+        assert _blas_threads() == {2}
+    assert seen and all(s == {1} for s in seen)

@@ -11,6 +11,12 @@ thread stays at one). Measured on the 2-core development machine under load
 `Problem.evaluate` applies it to every kernel call, and `Problem.fitness` to the tolerance
 box's check, so the optimizers, the positioner and the map all follow it; `threads_for` is
 the context manager for any other caller.
+
+numpy's BLAS gets one thread while a search runs (`one_blas_thread`, in
+`optimize.base.Optimizer.minimize` and around NSGA-II): the optimizers' own linear algebra is
+6×6 and a few hundred rows at most, and OpenBLAS's threads, once woken by such a product,
+spin on the cores the kernel's threads need next (the default search 3.1–3.2 s with one,
+3.5–4.1 s without, the same result; docs/speed.md).
 """
 
 from __future__ import annotations
@@ -19,6 +25,7 @@ import contextlib
 from collections.abc import Iterator
 
 import numba
+from threadpoolctl import threadpool_limits
 
 #: Below this many seam-point evaluations (placements × points) in one call, one thread.
 SMALL_WORK = 2_048
@@ -45,3 +52,10 @@ def kernel_threads(work: int) -> Iterator[int]:
     finally:
         if n != before:
             numba.set_num_threads(before)
+
+
+@contextlib.contextmanager
+def one_blas_thread() -> Iterator[None]:
+    """Run the block with numpy's BLAS (OpenBLAS, MKL, …) on one thread; restore after."""
+    with threadpool_limits(limits=1, user_api="blas"):
+        yield

@@ -22,6 +22,7 @@ from typing import Protocol
 import numpy as np
 
 from weldplace.errors import InputError
+from weldplace.threads import one_blas_thread
 
 BatchFunction = Callable[[np.ndarray], np.ndarray]
 
@@ -291,8 +292,9 @@ class Optimizer:
         improved for that many batches (`STAGNATION`; default never).
         """
         obj = Objective(fn, lower, upper, budget, callback, coarse)
-        state = self.start(obj, np.random.default_rng(seed))
-        reasons = run(state, obj, stall)
+        with one_blas_thread():  # the kernel's threads need the cores (weldplace.threads)
+            state = self.start(obj, np.random.default_rng(seed))
+            reasons = run(state, obj, stall)
         ok = obj.best_x is not None and (
             feasible(obj.best_f) if feasible else bool(np.isfinite(obj.best_f))
         )

@@ -21,6 +21,7 @@ from pymoo.optimize import minimize
 from weldplace.errors import RunError
 from weldplace.objective.problem import DEVIATION, STABILITY, Problem
 from weldplace.study.run import optimize_placement
+from weldplace.threads import one_blas_thread
 
 DEFAULT_POP = 100
 DEFAULT_GENERATIONS = 200
@@ -111,7 +112,9 @@ def pareto_front(
     moo = _Placement(problem)
     # without its compiled modules pymoo prints a notice on stdout, which --json keeps clean
     Config.warnings["not_compiled"] = False
-    res = minimize(moo, NSGA2(pop_size=pop_size), ("n_gen", generations), seed=seed, verbose=False)
+    with one_blas_thread():  # as the optimizers (weldplace.threads)
+        res = minimize(moo, NSGA2(pop_size=pop_size), ("n_gen", generations), seed=seed,
+                       verbose=False)  # fmt: skip
     pop = res.pop
     G = pop.get("G")[:, 0]
     ok = G <= 0.0
