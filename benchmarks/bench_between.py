@@ -5,8 +5,10 @@
 Case: fsw-heavy, curved-panel (159 points), front/up/noflip, cell and arm/tool collision
 on, batches of 50 placements around the default optimum and around a plain feasible
 placement. The kernel alone (`kernel.evaluate_batch`) with the input flag ``between_on``
-on and off, interleaved in one run (same conditions), with all threads and with one.
-Prints point evaluations per second for each and the check's share of the time.
+on and off, and with collisions off too, interleaved in one run (same conditions), with all
+threads and with one. Prints point evaluations per second for each, the check's share of
+the time and what collisions cost (issue #23: at most 1.5× the kernel without). For a
+before/after pair run it on each tree (``PYTHONPATH=<tree>/src``) in one sitting.
 """
 
 from __future__ import annotations
@@ -38,7 +40,11 @@ def main() -> None:
     n = problem.n_points
     rng = np.random.default_rng(0)
     sigma = [0.003, 0.0, 0.003, 0.3, 0.3, 0.3]
-    inputs = {"on": problem._input, "off": problem._input._replace(between_on=False)}
+    inputs = {
+        "on": problem._input,
+        "off": problem._input._replace(between_on=False),
+        "bare": problem._input._replace(between_on=False, collide_on=False),
+    }
     out = layout.allocate(BATCH, n, BATCH)
     print(f"case: {problem.robot.name}, {problem.seam.name} ({n} points), batch {BATCH}")
     for label, centre in (("around the default optimum", OPTIMUM), ("around", FEASIBLE)):
@@ -62,7 +68,10 @@ def main() -> None:
             print(
                 f"{name}, {threads} thread(s): between on {rate['on']:.3g}, off "
                 f"{rate['off']:.3g} point evals/s (on costs {cost:+.0f} % more time; "
-                f"feasible {100 * feas['on']:.0f} % on, {100 * ok_off.mean():.0f} % off)"
+                f"feasible {100 * feas['on']:.0f} % on, {100 * ok_off.mean():.0f} % off); "
+                f"collisions off {rate['bare']:.3g}: collisions cost "
+                f"{rate['bare'] / rate['off']:.2f}× without the check between, "
+                f"{rate['bare'] / rate['on']:.2f}× with it"
             )
         numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
 
