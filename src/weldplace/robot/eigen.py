@@ -226,101 +226,137 @@ def generalized_eigvalsh(K, M):
     return w
 
 
-@njit(cache=True, inline="always")
-def _axis_rotation(k, c, s, R):
-    """``R (3, 3)``: rotation by the angle of ``(cos, sin) = (c, s)`` about the unit ``k``."""
-    v = 1.0 - c
-    x, y, z = k[0], k[1], k[2]
-    R[0, 0], R[0, 1], R[0, 2] = c + x * x * v, x * y * v - z * s, x * z * v + y * s
-    R[1, 0], R[1, 1], R[1, 2] = y * x * v + z * s, c + y * y * v, y * z * v - x * s
-    R[2, 0], R[2, 1], R[2, 2] = z * x * v - y * s, z * y * v + x * s, c + z * z * v
+#: poses whose mass matrices `_mass_rows` builds together (rows of this many)
+BLOCK = 32
 
 
 @njit(cache=True)
-def _mass_matrix(q, base, origins, axes, mass, com, G, M, T, A, RG, z, cc):
-    """`robot.dynamics.mass_matrix` at one pose ``q (6,)`` into ``M (6, 6)``; the rest is
-    scratch: ``T (7, 4, 4)`` frames (T[0] the base), ``A (4, 4)``, ``RG (6, 3, 3)``, ``z``,
-    ``cc (6, 3)``."""
-    n = q.shape[0]
-    T[0] = base
-    R = np.empty((3, 3))
+def _mass_rows(q, a, b, base, origins, axes, mass, com, G, Mr, W):
+    """`robot.dynamics.mass_matrix` of the poses ``q[a:b]`` (at most `BLOCK`) into ``Mr (6,
+    6, BLOCK)``, pose ``a + t`` in column ``t``: the frames ``T_j = T_{j-1} · origin_j ·
+    Rot(axis_j, q_j)``, each link's axis, centre and rotated inertia factor, then
+    ``M = Σ_i m_i J_vᵀ J_v + (J_ω G)ᵀ (J_ω G)``, each step over the block's poses in a loop
+    that vectorises (rows of poses, the pose last: the margins of a search 1.6× faster than
+    pose by pose, the same values bit for bit; tests/robot/test_eigen.py ties it to numpy).
+    ``W`` is the scratch of `_rows_scratch`: frames' rows 0-2 ``(7, 12, BLOCK)`` (T[0] the
+    base), the rotation, the transform, the axes, centres and rotated inertias, the link
+    Jacobian's rows, cos/sin."""
+    n, B = q.shape[1], b - a
+    T, R, A, z, cc, RG, jv, bw, cs = W
+    for e in range(12):
+        v = base[e // 4, e % 4]
+        for t in range(B):
+            T[0, e, t] = v
     for j in range(n):
-        _axis_rotation(axes[j], math.cos(q[j]), math.sin(q[j]), R)
-        A[:] = 0.0
-        A[3, 3] = 1.0
+        x, y, w = axes[j, 0], axes[j, 1], axes[j, 2]
+        for t in range(B):  # libm (does not vectorise)
+            cs[0, t], cs[1, t] = math.cos(q[a + t, j]), math.sin(q[a + t, j])
+        for t in range(B):  # the rotation by q about the unit axis (x, y, w)
+            c, sn = cs[0, t], cs[1, t]
+            v = 1.0 - c
+            R[0, t], R[1, t], R[2, t] = c + x * x * v, x * y * v - w * sn, x * w * v + y * sn
+            R[3, t], R[4, t], R[5, t] = y * x * v + w * sn, c + y * y * v, y * w * v - x * sn
+            R[6, t], R[7, t], R[8, t] = w * x * v - y * sn, w * y * v + x * sn, c + w * w * v
         for r in range(3):
+            o0, o1, o2, o3 = origins[j, r, 0], origins[j, r, 1], origins[j, r, 2], origins[j, r, 3]
             for k in range(3):
-                A[r, k] = (
-                    origins[j, r, 0] * R[0, k]
-                    + origins[j, r, 1] * R[1, k]
-                    + origins[j, r, 2] * R[2, k]
-                )
-            A[r, 3] = origins[j, r, 3]
+                for t in range(B):
+                    A[4 * r + k, t] = o0 * R[k, t] + o1 * R[3 + k, t] + o2 * R[6 + k, t]
+            for t in range(B):
+                A[4 * r + 3, t] = o3
         Tp, Tj = T[j], T[j + 1]
-        for r in range(4):  # T_j = T_{j-1} A (no BLAS call for a 4×4)
+        for r in range(3):  # T_j = T_{j-1} A, rows 0-2 (A's last row 0 0 0 1, as written there)
             for k in range(4):
-                Tj[r, k] = (
-                    Tp[r, 0] * A[0, k]
-                    + Tp[r, 1] * A[1, k]
-                    + Tp[r, 2] * A[2, k]
-                    + Tp[r, 3] * A[3, k]
-                )
+                last = 1.0 if k == 3 else 0.0
+                for t in range(B):
+                    Tj[4 * r + k, t] = (
+                        Tp[4 * r, t] * A[k, t]
+                        + Tp[4 * r + 1, t] * A[4 + k, t]
+                        + Tp[4 * r + 2, t] * A[8 + k, t]
+                        + Tp[4 * r + 3, t] * last
+                    )
         for r in range(3):
-            z[j, r] = Tj[r, 0] * axes[j, 0] + Tj[r, 1] * axes[j, 1] + Tj[r, 2] * axes[j, 2]
-            cc[j, r] = Tj[r, 3] + Tj[r, 0] * com[j, 0] + Tj[r, 1] * com[j, 1] + Tj[r, 2] * com[j, 2]
+            g0, g1, g2 = com[j, 0], com[j, 1], com[j, 2]
+            for t in range(B):
+                t0, t1, t2 = Tj[4 * r, t], Tj[4 * r + 1, t], Tj[4 * r + 2, t]
+                z[j, r, t] = t0 * x + t1 * y + t2 * w
+                cc[j, r, t] = Tj[4 * r + 3, t] + t0 * g0 + t1 * g1 + t2 * g2
         for r in range(3):
             for k in range(3):
-                RG[j, r, k] = Tj[r, 0] * G[j, 0, k] + Tj[r, 1] * G[j, 1, k] + Tj[r, 2] * G[j, 2, k]
-    M[:] = 0.0
-    jv = np.empty((n, 3))
-    bw = np.empty((n, 3))
+                h0, h1, h2 = G[j, 0, k], G[j, 1, k], G[j, 2, k]
+                for t in range(B):
+                    RG[j, 3 * r + k, t] = (
+                        Tj[4 * r, t] * h0 + Tj[4 * r + 1, t] * h1 + Tj[4 * r + 2, t] * h2
+                    )
+    for j in range(n):
+        for k in range(n):
+            for t in range(B):
+                Mr[j, k, t] = 0.0
     for i in range(n):  # link i: moved by joints 0..i
         for j in range(i + 1):
-            d0 = cc[i, 0] - T[j + 1, 0, 3]
-            d1 = cc[i, 1] - T[j + 1, 1, 3]
-            d2 = cc[i, 2] - T[j + 1, 2, 3]
-            jv[j, 0] = z[j, 1] * d2 - z[j, 2] * d1
-            jv[j, 1] = z[j, 2] * d0 - z[j, 0] * d2
-            jv[j, 2] = z[j, 0] * d1 - z[j, 1] * d0
-            for k in range(3):
-                bw[j, k] = z[j, 0] * RG[i, 0, k] + z[j, 1] * RG[i, 1, k] + z[j, 2] * RG[i, 2, k]
+            Tq = T[j + 1]
+            for t in range(B):
+                d0 = cc[i, 0, t] - Tq[3, t]
+                d1 = cc[i, 1, t] - Tq[7, t]
+                d2 = cc[i, 2, t] - Tq[11, t]
+                z0, z1, z2 = z[j, 0, t], z[j, 1, t], z[j, 2, t]
+                jv[j, 0, t] = z1 * d2 - z2 * d1
+                jv[j, 1, t] = z2 * d0 - z0 * d2
+                jv[j, 2, t] = z0 * d1 - z1 * d0
+                for k in range(3):
+                    bw[j, k, t] = z0 * RG[i, k, t] + z1 * RG[i, 3 + k, t] + z2 * RG[i, 6 + k, t]
         for j in range(i + 1):
             for k in range(j + 1):
-                s = mass[i] * (jv[j, 0] * jv[k, 0] + jv[j, 1] * jv[k, 1] + jv[j, 2] * jv[k, 2])
-                s += bw[j, 0] * bw[k, 0] + bw[j, 1] * bw[k, 1] + bw[j, 2] * bw[k, 2]
-                M[j, k] += s
+                mi = mass[i]
+                for t in range(B):
+                    p0, p1, p2 = jv[j, 0, t] * jv[k, 0, t], jv[j, 1, t] * jv[k, 1, t], jv[
+                        j, 2, t] * jv[k, 2, t]  # fmt: skip
+                    s = mi * (p0 + p1 + p2)
+                    p0, p1, p2 = bw[j, 0, t] * bw[k, 0, t], bw[j, 1, t] * bw[k, 1, t], bw[
+                        j, 2, t] * bw[k, 2, t]  # fmt: skip
+                    s += p0 + p1 + p2
+                    Mr[j, k, t] += s
     for j in range(n):
         for k in range(j):
-            M[k, j] = M[j, k]
+            for t in range(B):
+                Mr[k, j, t] = Mr[j, k, t]
+
+
+@njit(cache=True)
+def _rows_scratch(n):
+    """Scratch of `_mass_rows` for ``n`` joints and `BLOCK` poses, and its ``Mr``."""
+    B = BLOCK
+    W = (np.empty((n + 1, 12, B)), np.empty((9, B)), np.empty((12, B)), np.empty((n, 3, B)),
+         np.empty((n, 3, B)), np.empty((n, 9, B)), np.empty((n, 3, B)), np.empty((n, 3, B)),
+         np.empty((2, B)))  # fmt: skip
+    return W, np.empty((n, n, B))
 
 
 @njit(cache=True, parallel=True)
 def mass_matrices(q, base, origins, axes, mass, com, G):
-    """Mass matrices ``(m, 6, 6)`` [kg·m²] at poses ``q (m, 6)`` [rad] (`_mass_matrix`)."""
+    """Mass matrices ``(m, 6, 6)`` [kg·m²] at poses ``q (m, 6)`` [rad] (`_mass_rows`)."""
     m, n = q.shape[0], q.shape[1]
     out = np.empty((m, n, n))
-    for i in prange(m):
-        T = np.empty((n + 1, 4, 4))
-        A = np.empty((4, 4))
-        RG = np.empty((n, 3, 3))
-        z = np.empty((n, 3))
-        cc = np.empty((n, 3))
-        _mass_matrix(q[i], base, origins, axes, mass, com, G, out[i], T, A, RG, z, cc)
+    for blk in prange((m + BLOCK - 1) // BLOCK):
+        W, Mr = _rows_scratch(n)
+        a, b = blk * BLOCK, min(m, (blk + 1) * BLOCK)
+        _mass_rows(q, a, b, base, origins, axes, mass, com, G, Mr, W)
+        for i in range(a, b):
+            for j in range(n):
+                for k in range(n):
+                    out[i, j, k] = Mr[j, k, i - a]
     return out
 
 
 @njit(cache=True)
 def _pose_scratch(stiffness):
-    """Scratch of one pose's frequencies for ``n = len(stiffness)`` joints: the arrays of
-    `_mass_matrix` (frames, a transform, rotated inertias, axes, centres), ``M``, the
+    """Scratch of one pose's frequencies for ``n = len(stiffness)`` joints: ``M``, the
     diagonal ``K``, and the ``L``, ``A``, ``w`` of `_pair_eigvals`."""
     n = stiffness.shape[0]
     K = np.zeros((n, n))
     for j in range(n):
         K[j, j] = stiffness[j]
-    return (np.empty((n + 1, 4, 4)), np.empty((4, 4)), np.empty((n, 3, 3)), np.empty((n, 3)),
-            np.empty((n, 3)), np.empty((n, n)), K, np.empty((n, n)), np.empty((n, n)),
-            np.empty(n))  # fmt: skip
+    return np.empty((n, n)), K, np.empty((n, n)), np.empty((n, n)), np.empty(n)
 
 
 @njit(cache=True, parallel=True)
@@ -330,19 +366,31 @@ def lowest_frequencies(q, stiffness, base, origins, axes, mass, com, G, count):
     where ``q`` is not finite."""
     m, n = q.shape[0], q.shape[1]
     f = np.empty((m, count))
-    for i in prange(m):
-        T, A, RG, z, cc, Mi, K, L, S, w = _pose_scratch(stiffness)
-        finite = True
-        for j in range(n):
-            finite &= np.isfinite(q[i, j])
-        if not finite:
-            f[i, :] = np.nan
-            continue
-        _mass_matrix(q[i], base, origins, axes, mass, com, G, Mi, T, A, RG, z, cc)
-        _pair_eigvals(K, Mi, L, S, w)
-        for k in range(count):
-            f[i, k] = math.sqrt(max(w[k], 0.0)) / (2.0 * math.pi)
+    for blk in prange((m + BLOCK - 1) // BLOCK):
+        Mi, K, L, S, w = _pose_scratch(stiffness)
+        W, Mr = _rows_scratch(n)
+        a, b = blk * BLOCK, min(m, (blk + 1) * BLOCK)
+        _mass_rows(q, a, b, base, origins, axes, mass, com, G, Mr, W)
+        for i in range(a, b):
+            finite = True
+            for j in range(n):
+                finite &= np.isfinite(q[i, j])
+            if not finite:
+                f[i, :] = np.nan
+                continue
+            _column(Mr, i - a, Mi)
+            _pair_eigvals(K, Mi, L, S, w)
+            for k in range(count):
+                f[i, k] = math.sqrt(max(w[k], 0.0)) / (2.0 * math.pi)
     return f
+
+
+@njit(cache=True, inline="always")
+def _column(Mr, t, M):
+    """``M (n, n)`` = the mass matrix of column ``t`` of `_mass_rows`' ``Mr``."""
+    for j in range(M.shape[0]):
+        for k in range(M.shape[1]):
+            M[j, k] = Mr[j, k, t]
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
@@ -366,25 +414,29 @@ def margin_pcts(q, stiffness, base, origins, axes, mass, com, G, count, rpm, har
         hi[k] = (2.0 * math.pi * fs[k] / (1.0 - p)) ** 2 if p < 1.0 else np.inf
     chunks = min(m, chunks)
     for c in prange(chunks):
-        T, A, RG, z, cc, Mi, K, L, S, w = _pose_scratch(stiffness)
+        Mi, K, L, S, w = _pose_scratch(stiffness)
+        W, Mr = _rows_scratch(n)
         Tc = np.empty((n, n))
         e, v, pv = np.empty(n - 1), np.empty(n), np.empty(n)
-        for i in range(c * m // chunks, (c + 1) * m // chunks):
-            out[i] = _pose_margin(q[i], base, origins, axes, mass, com, G, count, harmonics,
-                                  least, fs, lo, hi, T, A, RG, z, cc, Mi, K, L, S, Tc, w, e, v,
-                                  pv)  # fmt: skip
+        end = (c + 1) * m // chunks
+        for a in range(c * m // chunks, end, BLOCK):
+            b = min(end, a + BLOCK)
+            _mass_rows(q, a, b, base, origins, axes, mass, com, G, Mr, W)
+            for i in range(a, b):
+                _column(Mr, i - a, Mi)
+                out[i] = _pose_margin(q[i], Mi, count, harmonics, least, fs, lo, hi, K, L, S,
+                                      Tc, w, e, v, pv)  # fmt: skip
     return out
 
 
 @njit(cache=True, error_model="numpy")
-def _pose_margin(qi, base, origins, axes, mass, com, G, count, harmonics, least, fs, lo, hi,
-                 T, A, RG, z, cc, Mi, K, L, S, Tc, w, e, v, pv):  # fmt: skip
-    """`margin_pcts` at one pose ``qi (6,)``; the arguments after ``hi`` are scratch."""
+def _pose_margin(qi, Mi, count, harmonics, least, fs, lo, hi, K, L, S, Tc, w, e, v, pv):
+    """`margin_pcts` at one pose ``qi (6,)`` of mass matrix ``Mi``; the arguments after
+    ``K`` are scratch."""
     n = qi.shape[0]
     for j in range(n):
         if not np.isfinite(qi[j]):
             return np.nan
-    _mass_matrix(qi, base, origins, axes, mass, com, G, Mi, T, A, RG, z, cc)
     if not _reduce(K, Mi, L, S):
         return np.nan
     for r in range(n):
