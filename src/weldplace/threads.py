@@ -25,7 +25,6 @@ import contextlib
 from collections.abc import Iterator
 
 import numba
-from threadpoolctl import threadpool_limits
 
 #: Below this many seam-point evaluations (placements × points) in one call, one thread.
 SMALL_WORK = 2_048
@@ -57,5 +56,7 @@ def kernel_threads(work: int) -> Iterator[int]:
 @contextlib.contextmanager
 def one_blas_thread() -> Iterator[None]:
     """Run the block with numpy's BLAS (OpenBLAS, MKL, …) on one thread; restore after."""
+    from threadpoolctl import threadpool_limits  # here: not at every command's start
+
     with threadpool_limits(limits=1, user_api="blas"):
         yield

@@ -134,9 +134,7 @@ def kinks(ends, ok, kink):
     point and capsule it cost a third of the kernel's time with collisions)."""
     k, n = ends.shape[0], ends.shape[2]
     for m in range(k):
-        kink[m, 0] = 0.0
-        kink[m, n - 1] = 0.0
-        for i in range(1, n - 1):
+        for i in range(n):
             kink[m, i] = 0.0
         for e in range(2):
             a, b, c = ends[m, 3 * e], ends[m, 3 * e + 1], ends[m, 3 * e + 2]
