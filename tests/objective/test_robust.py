@@ -10,6 +10,7 @@ from click.testing import CliRunner
 
 from weldplace.cli.main import cli
 from weldplace.errors import InputError
+from weldplace.objective import robust
 from weldplace.objective.best_known import KNIFE_EDGE, best_known_table, case_problem
 from weldplace.objective.problem import Problem
 from weldplace.objective.robust import (
@@ -26,7 +27,7 @@ from weldplace.objective.robust import (
 )
 from weldplace.objective.spec import FIELD, ProblemSpec
 from weldplace.robot.kinematics import fkine_all
-from weldplace.robot.model import load_robot
+from weldplace.robot.model import Robot, load_robot
 from weldplace.seams.builtin import curved_panel
 
 #: the knife-edge optimum of curved-panel (docs/best-known.md), q2 at 89.99° of its 90°
@@ -118,6 +119,39 @@ def test_the_shortfall_is_the_allowance_against_the_limits():
         seen |= {int(k > 0) for k in points} | {2 * int(k > 10) for k in points}
     assert np.isinf(joint_allowance(p.kernel_robot, X[:1], q[:1], p.seam.poses, TOL)[0, 5, 3])
     assert seen == {0, 1, 2}  # placements with none, some and many points short
+
+
+def test_the_wrist_blocks_solve_as_the_elimination():
+    """The spherical wrist's two 3×3 solves (`robust._wrist_solve`, the search's path) give
+    the allowance of the 6×6 Gauss-Jordan elimination (the general path, for robots whose
+    wrist axes do not meet) to 1e-12 relative, around the knife edge and at random
+    placements; both are infinite at a wrist singularity (θ5 = 0); a wrist offset
+    (a4 ≠ 0) takes the general path."""
+    p = ProblemSpec(tolerance_mm=0.0, tolerance_deg=0.0, joint_margin_deg=0.0).build()
+    rng = np.random.default_rng(7)
+    lo, hi = p.bounds.lo, p.bounds.hi
+    X = np.vstack([
+        KNIFE + rng.normal(0.0, [0.02] * 3 + [2.0] * 3, (60, 6)),
+        lo + (hi - lo) * rng.random((400, 6)),
+    ])  # fmt: skip
+    ev = p.evaluate(X)
+    ok = ~np.isnan(ev.q).any(axis=(1, 2))
+    X, q = X[ok], ev.q[ok]
+    assert len(X) > 20
+    q[0, 3, 4] = 0.0
+    r, zero = p.kernel_robot, np.zeros(6)
+    assert robust.spherical_wrist(r)
+    for tol in (TOL, (0.01, 1.0)):
+        fast = robust._walk(r, X, q, p.seam.poses, tol, zero, zero, 1.0, True)[0]
+        plain = robust._walk(r, X, q, p.seam.poses, tol, zero, zero, 1.0, True, general=True)[0]
+        assert np.isinf(fast[0, 3]).all() and np.isinf(plain[0, 3]).all()
+        fin = np.isfinite(plain)
+        assert np.array_equal(fin, np.isfinite(fast)) and fin.mean() > 0.99
+        assert np.allclose(fast[fin], plain[fin], rtol=1e-12, atol=0.0)
+    a = np.array(r.a, float)
+    a[4] = 0.01
+    bent = Robot.from_mdh("bent", r.alpha, a, r.d, r.offset, r.stiffness, r.qlim, r.tool)
+    assert not robust.spherical_wrist(bent)
 
 
 def test_a_placement_is_feasible_only_over_its_box(coarse_panel):

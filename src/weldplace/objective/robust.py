@@ -80,24 +80,34 @@ def joint_shortfall(robot: Robot, P, q, seam_poses, tolerance, q_lo, q_hi):
     return _walk(robot, P, q, seam_poses, tolerance, lo, hi, ALLOWANCE_SCALE, False)[1:]
 
 
-def _walk(robot: Robot, P, q, seam_poses, tolerance, lo, hi, scale, keep):
-    """`_allowance` on the robot's MDH parameters and contiguous float arrays."""
+def _walk(robot: Robot, P, q, seam_poses, tolerance, lo, hi, scale, keep, general=False):
+    """`_allowance` on the robot's MDH parameters and contiguous float arrays; by the
+    spherical wrist's two 3×3 blocks where the robot has one (`spherical_wrist`) unless
+    ``general`` (the 6×6 elimination, the reference)."""
+    wrist = spherical_wrist(robot) and not general
     return _allowance(
         np.ascontiguousarray(P, dtype=float), np.ascontiguousarray(q, dtype=float),
         np.ascontiguousarray(seam_poses[:, :3, 3]), half_widths(tolerance),
         np.asarray(robot.alpha, float), np.asarray(robot.a, float), np.asarray(robot.d, float),
         np.asarray(robot.offset, float), np.ascontiguousarray(robot.base, dtype=float),
-        np.ascontiguousarray(lo), np.ascontiguousarray(hi), float(scale), keep,
+        np.ascontiguousarray(lo), np.ascontiguousarray(hi), float(scale), keep, wrist,
     )  # fmt: skip
 
 
+def spherical_wrist(robot: Robot) -> bool:
+    """Whether the axes of joints 4, 5 and 6 meet in one point (MDH ``a4 = d5 = a5 = 0``):
+    then the Jacobian about that point is block triangular (`_wrist_solve`)."""
+    return robot.a[4] == 0.0 and robot.d[4] == 0.0 and robot.a[5] == 0.0
+
+
 @njit(cache=True, parallel=True)
-def _allowance(P, q, pts, h, alpha, a, d, offset, base, lo, hi, scale, keep):
+def _allowance(P, q, pts, h, alpha, a, d, offset, base, lo, hi, scale, keep, wrist):
     """`joint_allowance` for an MDH robot (Eq. 1): per pose the frames, J and ``J⁻¹ t_k``;
     the joints' sines and cosines and the frames in passes over the seam per placement
-    (rows of points: they vectorise; `collision.fast_sincos`, as libm's do not). Returns the
-    allowances ``(m, n, 6)`` where ``keep``, else ``(0, 0, 6)`` and `joint_shortfall`'s
-    points and excess of ``scale`` × them (0 with ``keep``)."""
+    (rows of points: they vectorise; `collision.fast_sincos`, as libm's do not); ``J⁻¹ t_k``
+    by `_wrist_solve` where ``wrist``, else by Gauss-Jordan elimination of ``[J | t]``.
+    Returns the allowances ``(m, n, 6)`` where ``keep``, else ``(0, 0, 6)`` and
+    `joint_shortfall`'s points and excess of ``scale`` × them (0 with ``keep``)."""
     m, n = q.shape[0], q.shape[1]
     out = np.empty((m, n, 6) if keep else (0, 0, 6))
     points, excess = np.zeros(m, np.int64), np.zeros(m)
@@ -106,9 +116,7 @@ def _allowance(P, q, pts, h, alpha, a, d, offset, base, lo, hi, scale, keep):
     for t in prange(m):
         Fr = np.empty((12, n))  # per point the frame so far, rows 0-2 of T row-major
         ZO = np.empty((6, 6, n))  # per joint and point: its axis z, then its origin
-        M = np.empty((6, 12))  # [J | twists]
-        arm = np.empty(3)
-        p = np.empty(3)
+        acc = np.empty((6, n))  # per joint and point: the allowance
         ca, sa = math.cos(P[t, 3] * deg), math.sin(P[t, 3] * deg)
         cb, sb = math.cos(P[t, 4] * deg), math.sin(P[t, 4] * deg)
         cc, sc = math.cos(P[t, 5] * deg), math.sin(P[t, 5] * deg)
@@ -143,65 +151,165 @@ def _allowance(P, q, pts, h, alpha, a, d, offset, base, lo, hi, scale, keep):
                     u3 = t0 * aj - t1 * sj * dj + t2 * cj * dj + t3
                     Fr[4 * r + 2, i], Fr[4 * r + 3, i] = u2, u3
                     ZO[j, r, i], ZO[j, 3 + r, i] = u2, u3
+        if wrist:
+            _wrist_solve(ZO, P[t], axes * deg, h, acc)
+        else:
+            _eliminate(ZO, pts, Rw, P[t], axes * deg, h, acc)
         for i in range(n):
-            for k in range(3):
-                arm[k] = Rw[k, 0] * pts[i, 0] + Rw[k, 1] * pts[i, 1] + Rw[k, 2] * pts[i, 2]
-                p[k] = arm[k] + P[t, k]
-            for j in range(6):
-                rx, ry, rz = p[0] - ZO[j, 3, i], p[1] - ZO[j, 4, i], p[2] - ZO[j, 5, i]
-                zx, zy, zz = ZO[j, 0, i], ZO[j, 1, i], ZO[j, 2, i]
-                M[0, j], M[1, j], M[2, j] = zy * rz - zz * ry, zz * rx - zx * rz, zx * ry - zy * rx
-                M[3, j], M[4, j], M[5, j] = zx, zy, zz
-            for r in range(6):
-                for c in range(6, 12):
-                    M[r, c] = 0.0
-            M[0, 6], M[1, 7], M[2, 8] = 1.0, 1.0, 1.0
-            for k in range(3):
-                wx, wy, wz = axes[k, 0] * deg, axes[k, 1] * deg, axes[k, 2] * deg
-                M[0, 9 + k] = wy * arm[2] - wz * arm[1]
-                M[1, 9 + k] = wz * arm[0] - wx * arm[2]
-                M[2, 9 + k] = wx * arm[1] - wy * arm[0]
-                M[3, 9 + k], M[4, 9 + k], M[5, 9 + k] = wx, wy, wz
-            singular = False
-            # Gauss-Jordan with partial pivoting; after pivot c only the columns right of it
-            # are read again, so the row operations skip columns 0..c (the same values)
-            for c in range(6):
-                piv = c
-                for r in range(c + 1, 6):
-                    if abs(M[r, c]) > abs(M[piv, c]):
-                        piv = r
-                if abs(M[piv, c]) < 1e-12:
-                    singular = True
-                    break
-                if piv != c:
-                    for k in range(c, 12):
-                        M[c, k], M[piv, k] = M[piv, k], M[c, k]
-                inv = 1.0 / M[c, c]
-                for k in range(c + 1, 12):
-                    M[c, k] *= inv
-                for r in range(6):
-                    if r != c:
-                        f = M[r, c]
-                        if f != 0.0:
-                            for k in range(c + 1, 12):
-                                M[r, k] -= f * M[c, k]
             hit = False
             for j in range(6):
-                acc = np.inf
-                if not singular:
-                    acc = 0.0
-                    for k in range(6):
-                        acc += abs(M[j, 6 + k]) * h[k]
                 if keep:
-                    out[t, i, j] = acc
+                    out[t, i, j] = acc[j, i]
                     continue
-                short = scale * acc - min(q[t, i, j] - lo[j], hi[j] - q[t, i, j])
+                short = scale * acc[j, i] - min(q[t, i, j] - lo[j], hi[j] - q[t, i, j])
                 short = short if math.isfinite(short) else 1e3
                 if short > 0.0:
                     hit = True
                     excess[t] += short
             points[t] += hit
     return out, points, excess
+
+
+@njit(cache=True)
+def _eliminate(ZO, pts, Rw, Pt, omega, h, acc):
+    """``acc (6, n)``: ``Σ_k |(J⁻¹ t_k)_j| h_k`` per joint and point by Gauss-Jordan
+    elimination with partial pivoting of ``[J | t_0 … t_5]`` (6 × 12), J from the joints'
+    axes and origins ``ZO (6, 6, n)`` at the TCP (the placed seam point: ``pts (n, 3)`` by
+    ``Rw``, ``Pt``); the twists: the translations ``e_k``, then the rotations ``omega (3,
+    3)`` (rows: the axes of A, B, C per degree) about the placement's origin. A pivot
+    below 1e-12 (singular J): ``inf``."""
+    n = ZO.shape[2]
+    M = np.empty((6, 12))  # [J | twists]
+    arm = np.empty(3)
+    p = np.empty(3)
+    for i in range(n):
+        for k in range(3):
+            arm[k] = Rw[k, 0] * pts[i, 0] + Rw[k, 1] * pts[i, 1] + Rw[k, 2] * pts[i, 2]
+            p[k] = arm[k] + Pt[k]
+        for j in range(6):
+            rx, ry, rz = p[0] - ZO[j, 3, i], p[1] - ZO[j, 4, i], p[2] - ZO[j, 5, i]
+            zx, zy, zz = ZO[j, 0, i], ZO[j, 1, i], ZO[j, 2, i]
+            M[0, j], M[1, j], M[2, j] = zy * rz - zz * ry, zz * rx - zx * rz, zx * ry - zy * rx
+            M[3, j], M[4, j], M[5, j] = zx, zy, zz
+        for r in range(6):
+            for c in range(6, 12):
+                M[r, c] = 0.0
+        M[0, 6], M[1, 7], M[2, 8] = 1.0, 1.0, 1.0
+        for k in range(3):
+            wx, wy, wz = omega[k, 0], omega[k, 1], omega[k, 2]
+            M[0, 9 + k] = wy * arm[2] - wz * arm[1]
+            M[1, 9 + k] = wz * arm[0] - wx * arm[2]
+            M[2, 9 + k] = wx * arm[1] - wy * arm[0]
+            M[3, 9 + k], M[4, 9 + k], M[5, 9 + k] = wx, wy, wz
+        singular = False
+        # after pivot c only the columns right of it are read again, so the row
+        # operations skip columns 0..c (the same values)
+        for c in range(6):
+            piv = c
+            for r in range(c + 1, 6):
+                if abs(M[r, c]) > abs(M[piv, c]):
+                    piv = r
+            if abs(M[piv, c]) < 1e-12:
+                singular = True
+                break
+            if piv != c:
+                for k in range(c, 12):
+                    M[c, k], M[piv, k] = M[piv, k], M[c, k]
+            inv = 1.0 / M[c, c]
+            for k in range(c + 1, 12):
+                M[c, k] *= inv
+            for r in range(6):
+                if r != c:
+                    f = M[r, c]
+                    if f != 0.0:
+                        for k in range(c + 1, 12):
+                            M[r, k] -= f * M[c, k]
+        for j in range(6):
+            s = np.inf
+            if not singular:
+                s = 0.0
+                for k in range(6):
+                    s += abs(M[j, 6 + k]) * h[k]
+            acc[j, i] = s
+
+
+@njit(cache=True)
+def _cross(a, b):
+    return a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]
+
+
+@njit(cache=True)
+def _dot(a, b):
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+@njit(cache=True)
+def _rates(v, om, adjA, iA, adjC, iC, z0, z1, z2, h, s):
+    """``s`` (6-tuple) plus ``|x| h``, ``x`` the joint rates of the twist ``[v; ω]``
+    (`_wrist_solve`)."""
+    b0, b1, b2 = adjA
+    c0, c1, c2 = adjC
+    x0, x1, x2 = _dot(b0, v) * iA, _dot(b1, v) * iA, _dot(b2, v) * iA
+    rx = om[0] - (x0 * z0[0] + x1 * z1[0] + x2 * z2[0])
+    ry = om[1] - (x0 * z0[1] + x1 * z1[1] + x2 * z2[1])
+    rz = om[2] - (x0 * z0[2] + x1 * z1[2] + x2 * z2[2])
+    r = (rx, ry, rz)
+    x3, x4, x5 = _dot(c0, r) * iC, _dot(c1, r) * iC, _dot(c2, r) * iC
+    return (
+        s[0] + abs(x0) * h, s[1] + abs(x1) * h, s[2] + abs(x2) * h,
+        s[3] + abs(x3) * h, s[4] + abs(x4) * h, s[5] + abs(x5) * h,
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def _wrist_solve(ZO, Pt, omega, h, acc):
+    """`_eliminate` for a spherical wrist, in a loop over the points that vectorises: about
+    the wrist centre ``w`` (joint 4's origin) joints 4-6 do not move it, so ``J x = [v; ω]``
+    splits into ``A x₁₋₃ = v − ω × (p − w)`` (columns ``z_i × (w − o_i)``) and
+    ``C x₄₋₆ = ω − Σ x_i z_i`` (columns the wrist's axes), each solved by its adjugate.
+    A determinant below 1e-12 (singular J): ``inf``."""
+    n = ZO.shape[2]
+    h0, h1, h2, h3, h4, h5 = h[0], h[1], h[2], h[3], h[4], h[5]
+    wA = (omega[0, 0], omega[0, 1], omega[0, 2])
+    wB = (omega[1, 0], omega[1, 1], omega[1, 2])
+    wC = (omega[2, 0], omega[2, 1], omega[2, 2])
+    zero = (0.0, 0.0, 0.0)
+    for i in range(n):
+        wx, wy, wz = ZO[3, 3, i], ZO[3, 4, i], ZO[3, 5, i]
+        z0 = (ZO[0, 0, i], ZO[0, 1, i], ZO[0, 2, i])
+        z1 = (ZO[1, 0, i], ZO[1, 1, i], ZO[1, 2, i])
+        z2 = (ZO[2, 0, i], ZO[2, 1, i], ZO[2, 2, i])
+        z3 = (ZO[3, 0, i], ZO[3, 1, i], ZO[3, 2, i])
+        z4 = (ZO[4, 0, i], ZO[4, 1, i], ZO[4, 2, i])
+        z5 = (ZO[5, 0, i], ZO[5, 1, i], ZO[5, 2, i])
+        a0 = _cross(z0, (wx - ZO[0, 3, i], wy - ZO[0, 4, i], wz - ZO[0, 5, i]))
+        a1 = _cross(z1, (wx - ZO[1, 3, i], wy - ZO[1, 4, i], wz - ZO[1, 5, i]))
+        a2 = _cross(z2, (wx - ZO[2, 3, i], wy - ZO[2, 4, i], wz - ZO[2, 5, i]))
+        # A⁻¹ = adj(A) / det A: its rows the cross products of A's columns
+        adjA = (_cross(a1, a2), _cross(a2, a0), _cross(a0, a1))
+        detA = _dot(a0, adjA[0])
+        adjC = (_cross(z4, z5), _cross(z5, z3), _cross(z3, z4))
+        detC = _dot(z3, adjC[0])
+        singular = abs(detA) < 1e-12 or abs(detC) < 1e-12
+        iA = 1.0 / (1.0 if singular else detA)
+        iC = 1.0 / (1.0 if singular else detC)
+        # the translations e_k (ω = 0); the rotations ω about the placement's origin t,
+        # whose v − ω × (p − w) is ω × (w − t)
+        g = (wx - Pt[0], wy - Pt[1], wz - Pt[2])
+        s = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        s = _rates((1.0, 0.0, 0.0), zero, adjA, iA, adjC, iC, z0, z1, z2, h0, s)
+        s = _rates((0.0, 1.0, 0.0), zero, adjA, iA, adjC, iC, z0, z1, z2, h1, s)
+        s = _rates((0.0, 0.0, 1.0), zero, adjA, iA, adjC, iC, z0, z1, z2, h2, s)
+        s = _rates(_cross(wA, g), wA, adjA, iA, adjC, iC, z0, z1, z2, h3, s)
+        s = _rates(_cross(wB, g), wB, adjA, iA, adjC, iC, z0, z1, z2, h4, s)
+        s = _rates(_cross(wC, g), wC, adjA, iA, adjC, iC, z0, z1, z2, h5, s)
+        inf = np.inf
+        acc[0, i] = inf if singular else s[0]
+        acc[1, i] = inf if singular else s[1]
+        acc[2, i] = inf if singular else s[2]
+        acc[3, i] = inf if singular else s[3]
+        acc[4, i] = inf if singular else s[4]
+        acc[5, i] = inf if singular else s[5]
 
 
 @njit(cache=True)
