@@ -66,3 +66,45 @@ def test_margin_is_a_setting():
     big = ProblemSpec(collision_margin_mm=200.0).build().evaluate(REJECTED)
     assert 0 < at0.collisions[0] <= at10.collisions[0] < big.collisions[0]
     assert np.all((at0.reason[0] == Failure.OK) | (at10.reason[0] != Failure.OK))
+
+
+def test_the_broad_phase_leaves_out_only_targets_out_of_reach():
+    """`collision.near_targets` (once per placement, from the box that holds a capsule's
+    ends along the seam): every capsule and target it calls not near clears by the cut at
+    every point checked, by the plain reference (its own kinematics and distances); near
+    and far pairs both occur, among them the fixture, an obstacle and the floor."""
+    from weldplace.cell import collision
+    from weldplace.objective.collision_reference import capsule_ends, segment_clearances
+    from weldplace.objective.kernel import placement_rotation
+
+    problem = ProblemSpec(spacing_mm=60.0, obstacles=OBSTACLES).build()
+    inp = problem.kernel_input
+    rng = np.random.default_rng(5)
+    X = BEST + rng.normal(0.0, [0.15, 0.15, 0.15, 15.0, 15.0, 15.0], (12, 6))
+    ev = problem.evaluate(X)
+    boxes = [o.name for o in OBSTACLES if isinstance(o, Box)]  # the kernel's order
+    names = ["fixture", *boxes, *[o.name for o in OBSTACLES if o.name not in boxes], "floor"]
+    seen = set()
+    for t in np.flatnonzero(~np.isnan(ev.q).any(axis=(1, 2))):
+        R, tw = placement_rotation(X[t])
+        q = np.ascontiguousarray(ev.q[t].T)
+        ends, _s, half, centre = collision.capsules_at(
+            q, R, tw, inp.box, inp.spheres, inp.origins, inp.tool, inp.n_frames, inp.base,
+            inp.caps,
+        )  # fmt: skip
+        ok = rng.random(q.shape[1]) < 0.8
+        cut = rng.uniform(0.0, 0.3, inp.caps.shape[0])
+        near = collision.near_targets(
+            ends, ok, inp.caps, R, tw, half, centre, inp.has_box, inp.boxes, inp.cyls, cut
+        )
+        assert np.array_equal(near[:, -1], near[:, :-1].any(axis=1))
+        Tw = np.eye(4)
+        Tw[:3, :3], Tw[:3, 3] = R, tw
+        for i in np.flatnonzero(ok):
+            for m, (_f, a, b, r) in enumerate(capsule_ends(problem.robot, ev.q[t, i])):
+                cl = segment_clearances(a, b, r, Tw, problem.seam.fixture, OBSTACLES)
+                for j, name in enumerate(names):
+                    seen.add((name, bool(near[m, j])))
+                    if not near[m, j]:
+                        assert cl[name] >= cut[m] - 1e-9, (t, i, m, name)
+    assert seen == {(name, v) for name in names for v in (True, False)}

@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from weldplace.cell.distance import segment_box, segment_cylinder
+from weldplace.cell.distance import segment_box, segment_box_apart, segment_cylinder
 from weldplace.jitcache import njit
 from weldplace.robot.capsules import TOOL_FRAME
 
@@ -163,6 +163,107 @@ def capsules_at(q, Rf, tf, box, spheres, origins, tool, n_frames, base, caps):
     return ends, spheres, half, centre
 
 
+#: a coordinate's stand-in at a point not checked (`near_targets`): finite, so that the
+#: extents' loops may assume no infinities
+_FAR = 1e300
+
+
+@njit(cache=True, fastmath={"nnan", "nsz"})
+def _extent(x, y, ok):
+    """``(lo, hi)`` of the rows ``x``, ``y`` at the points ``ok`` (min and max are exact in
+    any order: the loop vectorises)."""
+    lo, hi = _FAR, -_FAR
+    for i in range(x.shape[0]):
+        u, v = min(x[i], y[i]), max(x[i], y[i])
+        lo = min(lo, u if ok[i] else _FAR)
+        hi = max(hi, v if ok[i] else -_FAR)
+    return lo, hi
+
+
+@njit(cache=True, fastmath={"nnan", "nsz"})
+def _framed_extent(ends, m, ok, R, t, c, k):
+    """`_extent` of axis ``k`` of capsule ``m``'s ends in the frame ``(R, t)``, less ``c[k]``
+    (`_in_frame`)."""
+    lo, hi = _FAR, -_FAR
+    r0, r1, r2 = R[0, k], R[1, k], R[2, k]
+    for i in range(ends.shape[2]):
+        ex, ey, ez = ends[m, 0, i] - t[0], ends[m, 1, i] - t[1], ends[m, 2, i] - t[2]
+        u = r0 * ex + r1 * ey + r2 * ez - c[k]
+        ex, ey, ez = ends[m, 3, i] - t[0], ends[m, 4, i] - t[1], ends[m, 5, i] - t[2]
+        v = r0 * ex + r1 * ey + r2 * ez - c[k]
+        lo = min(lo, min(u, v) if ok[i] else _FAR)
+        hi = max(hi, max(u, v) if ok[i] else -_FAR)
+    return lo, hi
+
+
+@njit(cache=True, inline="always")
+def _gap(lo, hi, c, h):
+    """Distance [m] between the boxes ``[lo, hi]`` and ``c ± h`` (tuples of 3)."""
+    g = 0.0
+    for k in range(3):
+        d = max(lo[k] - (c[k] + h[k]), (c[k] - h[k]) - hi[k], 0.0)
+        g += d * d
+    return math.sqrt(g)
+
+
+@njit(cache=True)
+def near_targets(ends, ok, caps, Rf, tf, half, centre, has_box, boxes, cyls, cut):
+    """The broad phase, once per placement: ``near (k, T + 2)`` bool, whether capsule ``m``
+    may come within ``cut[m]`` [m] of target ``t`` (columns: the fixture and the obstacles
+    in the order of the bounding spheres, then the floor, then any of them) at some point
+    ``ok`` of the seam. From the box that holds the capsule's ends at all those points:
+    against each obstacle's box and the floor in the base frame, and against the fixture
+    box in its own frame (where the base-frame boxes do not already clear it). A target
+    not near cannot be nearer than ``cut[m]`` at any of those points, so the point-by-point
+    check (`capsule_clearance`) leaves it out with the same result."""
+    k = caps.shape[0]
+    nb, nc = boxes.shape[0], cyls.shape[0]
+    T = 1 + nb + nc
+    near = np.zeros((k, T + 2), dtype=np.bool_)
+    for m in range(k):
+        r, want = caps[m, 7], cut[m]
+        x0, x1 = _extent(ends[m, 0], ends[m, 3], ok)
+        y0, y1 = _extent(ends[m, 1], ends[m, 4], ok)
+        z0, z1 = _extent(ends[m, 2], ends[m, 5], ok)
+        if x0 > x1:  # no point checked
+            continue
+        lo, hi = (x0, y0, z0), (x1, y1, z1)
+        near[m, T] = z0 - r < want  # the floor
+        if has_box:  # the fixture: its base-frame box first, then in its own frame
+            fc = (
+                Rf[0, 0] * centre[0] + Rf[0, 1] * centre[1] + Rf[0, 2] * centre[2] + tf[0],
+                Rf[1, 0] * centre[0] + Rf[1, 1] * centre[1] + Rf[1, 2] * centre[2] + tf[1],
+                Rf[2, 0] * centre[0] + Rf[2, 1] * centre[1] + Rf[2, 2] * centre[2] + tf[2],
+            )
+            fh = (
+                abs(Rf[0, 0]) * half[0] + abs(Rf[0, 1]) * half[1] + abs(Rf[0, 2]) * half[2],
+                abs(Rf[1, 0]) * half[0] + abs(Rf[1, 1]) * half[1] + abs(Rf[1, 2]) * half[2],
+                abs(Rf[2, 0]) * half[0] + abs(Rf[2, 1]) * half[1] + abs(Rf[2, 2]) * half[2],
+            )
+            if _gap(lo, hi, fc, fh) - r < want:
+                a0, a1 = _framed_extent(ends, m, ok, Rf, tf, centre, 0)
+                b0, b1 = _framed_extent(ends, m, ok, Rf, tf, centre, 1)
+                c0, c1 = _framed_extent(ends, m, ok, Rf, tf, centre, 2)
+                zero = (0.0, 0.0, 0.0)
+                near[m, 0] = _gap((a0, b0, c0), (a1, b1, c1), zero, half) - r < want
+        for j in range(nb):  # boxes turned about z: their base-frame boxes
+            cs, sn = abs(boxes[j, 6]), abs(boxes[j, 7])
+            bh = (
+                cs * boxes[j, 0] + sn * boxes[j, 1],
+                sn * boxes[j, 0] + cs * boxes[j, 1],
+                boxes[j, 2],
+            )
+            bc = (boxes[j, 3], boxes[j, 4], boxes[j, 5])
+            near[m, 1 + j] = _gap(lo, hi, bc, bh) - r < want
+        for j in range(nc):  # vertical cylinders from their base up
+            ch = (cyls[j, 3], cyls[j, 3], 0.5 * cyls[j, 4])
+            cc = (cyls[j, 0], cyls[j, 1], cyls[j, 2] + 0.5 * cyls[j, 4])
+            near[m, 1 + nb + j] = _gap(lo, hi, cc, ch) - r < want
+        for t in range(T + 1):
+            near[m, T + 1] |= near[m, t]
+    return near
+
+
 @njit(cache=True, inline="always")
 def ends_at(ends, m, i):
     """The ends (tuples, base frame [m]) of capsule ``m`` at point ``i`` (`capsule_ends`)."""
@@ -194,19 +295,22 @@ def _in_frame(R, t, c, p):
 
 @njit(cache=True, inline="always")
 def capsule_clearance(
-    a, b, r, f, Rf, tf, half, centre_f, has_box, boxes, cyls, spheres, best, code, br
+    a, b, r, f, Rf, tf, half, centre_f, has_box, boxes, cyls, spheres, best, code, br, near, m
 ):
     """``(best, code)`` updated with the clearance [m] of one capsule (ends ``a``, ``b``:
     tuples in the base frame, radius ``r``, link frame ``f``) to the fixture, the obstacles
     and the floor, where below ``best``; arguments as `point_clearance`'s. A target whose
-    bounding sphere or box clears the capsule by ``best`` or more is skipped."""
+    bounding sphere or box clears the capsule by ``best`` or more is skipped, and so is
+    one that row ``m`` of ``near`` (`near_targets`) says is not near this capsule."""
     nb = boxes.shape[0]
     c = min(a[2], b[2]) - r  # floor
-    if c < best:
+    if c < best and near[m, spheres.shape[0]]:
         best, code = c, f + TARGET_STRIDE * FLOOR
     mx, my, mz = 0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])
     reach = 0.5 * math.sqrt((b[0] - a[0]) ** 2 + (b[1] - a[1]) ** 2 + (b[2] - a[2]) ** 2) + r
     for t in range(spheres.shape[0]):
+        if not near[m, t]:
+            continue
         gap = math.sqrt(
             (mx - spheres[t, 0]) ** 2 + (my - spheres[t, 1]) ** 2 + (mz - spheres[t, 2]) ** 2
         )
@@ -233,7 +337,9 @@ def capsule_clearance(
             continue
         if _aabb_gap(la, lb, h) - r >= best:
             continue
-        c = segment_box(la, lb, h, br) - r
+        # apart from the box (the common case) the cheaper exact distance, the same bits
+        g = segment_box_apart(la, (lb[0] - la[0], lb[1] - la[1], lb[2] - la[2]), h)
+        c = (g if g > 0.0 else segment_box(la, lb, h, br)) - r
         if c < best:
             best, code = c, f + TARGET_STRIDE * (FIXTURE if t == 0 else FIRST_OBSTACLE + t - 1)
     return best, code
@@ -241,7 +347,7 @@ def capsule_clearance(
 
 @njit(cache=True, inline="always")
 def point_clearance(
-    ends, i, caps, Rf, tf, half, centre_f, has_box, boxes, cyls, spheres, cutoff, br
+    ends, i, caps, Rf, tf, half, centre_f, has_box, boxes, cyls, spheres, cutoff, br, near
 ):
     """Smallest clearance [m] at point ``i`` of the capsules ``caps`` (their ``ends`` from
     `capsule_ends`) to the fixture
@@ -255,14 +361,18 @@ def point_clearance(
     ``spheres (1 + nb + nc, 4)``: bounding spheres (centre, radius) of fixture and
     obstacles in the base frame; a capsule whose own sphere clears one by more than the
     best clearance so far cannot be nearer, and is skipped; so is a box whose distance to
-    the capsule's bounding box already is (`capsule_clearance`).
+    the capsule's bounding box already is (`capsule_clearance`); ``near`` is
+    `near_targets` for ``cutoff``.
     """
     best, code = cutoff, -1
+    anything = spheres.shape[0] + 1
     for k in range(caps.shape[0]):
+        if not near[k, anything]:
+            continue
         a, b = ends_at(ends, k, i)
         best, code = capsule_clearance(
             a, b, caps[k, 7], int(caps[k, 0]), Rf, tf, half, centre_f, has_box, boxes, cyls,
-            spheres, best, code, br,
+            spheres, best, code, br, near, k,
         )  # fmt: skip
     return best, code
 

@@ -207,6 +207,16 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
             need[i + 1, m] = max(need[i + 1, m], s)
     clear = np.empty((n, k))
     what = np.full((n, k), -1, dtype=np.int64)
+    most = np.empty(k)  # the broad phase (collision.near_targets) for each capsule's most
+    for m in range(k):
+        most[m] = 0.0
+        for i in range(n):
+            most[m] = max(most[m], need[i, m])
+        most[m] += inp.margin
+    near = collision.near_targets(
+        ends, ok, inp.caps, Rf, tf, half, centre, inp.has_box, inp.boxes, inp.cyls, most
+    )
+    anything = spheres.shape[0] + 1
     for i in range(n):
         if code[i] != OK:
             continue
@@ -214,10 +224,12 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
         for m in range(k):
             cut = inp.margin + need[i, m]
             pa, pb = collision.ends_at(ends, m, i)
-            c, w = collision.capsule_clearance(
-                pa, pb, inp.caps[m, 7], int(inp.caps[m, 0]), Rf, tf, half, centre,
-                inp.has_box, inp.boxes, inp.cyls, spheres, cut, -1, br,
-            )  # fmt: skip
+            c, w = cut, -1
+            if near[m, anything]:
+                c, w = collision.capsule_clearance(
+                    pa, pb, inp.caps[m, 7], int(inp.caps[m, 0]), Rf, tf, half, centre,
+                    inp.has_box, inp.boxes, inp.cyls, spheres, cut, -1, br, near, m,
+                )  # fmt: skip
             if inp.meshes.shape[0] > 0:  # mesh obstacles (cell.meshgrid)
                 c, w = mesh_clearance(
                     inp.meshes, inp.mesh_values, Rf, tf, pa, pb, inp.caps[m, 7], c, w,

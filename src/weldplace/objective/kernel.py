@@ -471,12 +471,19 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
     )  # fmt: skip
     br = spheres[0, 4:]  # scratch (its row holds 4 + 11 values)
     first_mesh = collision.FIRST_OBSTACLE + inp.boxes.shape[0] + inp.cyls.shape[0]
+    ok = np.empty(n, dtype=np.bool_)
+    for i in range(n):
+        ok[i] = code[i] == OK
+    near = collision.near_targets(
+        ends, ok, inp.caps, Rf, tf, half, centre, inp.has_box, inp.boxes, inp.cyls,
+        np.full(inp.caps.shape[0], inp.margin),
+    )  # fmt: skip
     for i in range(n):
         if code[i] != OK:
             continue
         c, what = collision.point_clearance(
             ends, i, inp.caps, Rf, tf, half, centre, inp.has_box, inp.boxes, inp.cyls, spheres,
-            inp.margin, br,
+            inp.margin, br, near,
         )  # fmt: skip
         for m in range(inp.caps.shape[0] if inp.meshes.shape[0] > 0 else 0):  # meshes
             pa, pb = collision.ends_at(ends, m, i)
