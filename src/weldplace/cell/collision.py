@@ -169,31 +169,26 @@ _FAR = 1e300
 
 
 @njit(cache=True, fastmath={"nnan", "nsz"})
-def _extent(x, y, ok):
-    """``(lo, hi)`` of the rows ``x``, ``y`` at the points ``ok`` (min and max are exact in
-    any order: the loop vectorises)."""
-    lo, hi = _FAR, -_FAR
-    for i in range(x.shape[0]):
-        u, v = min(x[i], y[i]), max(x[i], y[i])
-        lo = min(lo, u if ok[i] else _FAR)
-        hi = max(hi, v if ok[i] else -_FAR)
-    return lo, hi
-
-
-@njit(cache=True, fastmath={"nnan", "nsz"})
-def _framed_extent(ends, m, ok, R, t, c, k):
-    """`_extent` of axis ``k`` of capsule ``m``'s ends in the frame ``(R, t)``, less ``c[k]``
-    (`_in_frame`)."""
-    lo, hi = _FAR, -_FAR
-    r0, r1, r2 = R[0, k], R[1, k], R[2, k]
+def _extent(ends, m, ok, R, t, c):
+    """``(lo, hi)`` (tuples) of the box that holds capsule ``m``'s ends at the points
+    ``ok``, in the frame ``(R, t)`` less ``c`` (`_in_frame`), or in the base frame where
+    ``R`` is None; in one pass (min and max are exact in any order)."""
+    x0 = y0 = z0 = _FAR
+    x1 = y1 = z1 = -_FAR
     for i in range(ends.shape[2]):
-        ex, ey, ez = ends[m, 0, i] - t[0], ends[m, 1, i] - t[1], ends[m, 2, i] - t[2]
-        u = r0 * ex + r1 * ey + r2 * ez - c[k]
-        ex, ey, ez = ends[m, 3, i] - t[0], ends[m, 4, i] - t[1], ends[m, 5, i] - t[2]
-        v = r0 * ex + r1 * ey + r2 * ez - c[k]
-        lo = min(lo, min(u, v) if ok[i] else _FAR)
-        hi = max(hi, max(u, v) if ok[i] else -_FAR)
-    return lo, hi
+        f = ok[i]
+        ax, ay, az = ends[m, 0, i], ends[m, 1, i], ends[m, 2, i]
+        bx, by, bz = ends[m, 3, i], ends[m, 4, i], ends[m, 5, i]
+        if R is not None:
+            ax, ay, az = _in_frame(R, t, c, (ax, ay, az))
+            bx, by, bz = _in_frame(R, t, c, (bx, by, bz))
+        x0 = min(x0, min(ax, bx) if f else _FAR)
+        x1 = max(x1, max(ax, bx) if f else -_FAR)
+        y0 = min(y0, min(ay, by) if f else _FAR)
+        y1 = max(y1, max(ay, by) if f else -_FAR)
+        z0 = min(z0, min(az, bz) if f else _FAR)
+        z1 = max(z1, max(az, bz) if f else -_FAR)
+    return (x0, y0, z0), (x1, y1, z1)
 
 
 @njit(cache=True, inline="always")
@@ -222,13 +217,10 @@ def near_targets(ends, ok, caps, Rf, tf, half, centre, has_box, boxes, cyls, cut
     near = np.zeros((k, T + 2), dtype=np.bool_)
     for m in range(k):
         r, want = caps[m, 7], cut[m]
-        x0, x1 = _extent(ends[m, 0], ends[m, 3], ok)
-        y0, y1 = _extent(ends[m, 1], ends[m, 4], ok)
-        z0, z1 = _extent(ends[m, 2], ends[m, 5], ok)
-        if x0 > x1:  # no point checked
+        lo, hi = _extent(ends, m, ok, None, tf, centre)
+        if lo[0] > hi[0]:  # no point checked
             continue
-        lo, hi = (x0, y0, z0), (x1, y1, z1)
-        near[m, T] = z0 - r < want  # the floor
+        near[m, T] = lo[2] - r < want  # the floor
         if has_box:  # the fixture: its base-frame box first, then in its own frame
             fc = (
                 Rf[0, 0] * centre[0] + Rf[0, 1] * centre[1] + Rf[0, 2] * centre[2] + tf[0],
@@ -241,11 +233,8 @@ def near_targets(ends, ok, caps, Rf, tf, half, centre, has_box, boxes, cyls, cut
                 abs(Rf[2, 0]) * half[0] + abs(Rf[2, 1]) * half[1] + abs(Rf[2, 2]) * half[2],
             )
             if _gap(lo, hi, fc, fh) - r < want:
-                a0, a1 = _framed_extent(ends, m, ok, Rf, tf, centre, 0)
-                b0, b1 = _framed_extent(ends, m, ok, Rf, tf, centre, 1)
-                c0, c1 = _framed_extent(ends, m, ok, Rf, tf, centre, 2)
-                zero = (0.0, 0.0, 0.0)
-                near[m, 0] = _gap((a0, b0, c0), (a1, b1, c1), zero, half) - r < want
+                flo, fhi = _extent(ends, m, ok, Rf, tf, centre)
+                near[m, 0] = _gap(flo, fhi, (0.0, 0.0, 0.0), half) - r < want
         for j in range(nb):  # boxes turned about z: their base-frame boxes
             cs, sn = abs(boxes[j, 6]), abs(boxes[j, 7])
             bh = (

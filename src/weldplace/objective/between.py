@@ -145,7 +145,7 @@ def kinks(ends, ok, kink):
                 d += x * x
                 x = c[i - 1] - 2.0 * c[i] + c[i + 1]
                 d += x * x
-                fine = ok[i - 1] and ok[i] and ok[i + 1]
+                fine = ok[i - 1] & ok[i] & ok[i + 1]
                 kink[m, i] = max(kink[m, i], math.sqrt(d) if fine else 0.0)
 
 
@@ -184,45 +184,55 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
     for i in range(n):
         ok[i] = code[i] == OK
     first_mesh = collision.FIRST_OBSTACLE + inp.boxes.shape[0] + inp.cyls.shape[0]
-    checked = np.zeros(n, dtype=np.bool_)  # segment i → i+1 checked
-    move = np.zeros((n, k))  # per segment and capsule: D and dev [m]
-    dev = np.zeros((n, k))
-    need = np.zeros((n, k))  # per point and capsule: the clearance above the margin needed
+    # per capsule and segment i → i+1 (both ends fine): D and dev [m]; per capsule and
+    # point the clearance above the margin needed (0 elsewhere): in rows over the seam
+    move = np.zeros((k, n))
+    dev = np.zeros((k, n))
+    need = np.zeros((k, n))
     kink = np.empty((k, n))
     kinks(ends, ok, kink)
-    for i in range(n - 1):
-        if code[i] != OK or code[i + 1] != OK:
-            continue
-        checked[i] = True
-        for m in range(k):
-            da = 0.0
-            db = 0.0
-            for r in range(3):
-                da += (ends[m, r, i + 1] - ends[m, r, i]) ** 2
-                db += (ends[m, 3 + r, i + 1] - ends[m, 3 + r, i]) ** 2
-            move[i, m] = math.sqrt(max(da, db))
-            dev[i, m] = bend(kink, i, m)
-            s = move[i, m] + 2.0 * dev[i, m]
-            need[i, m] = max(need[i, m], s)
-            need[i + 1, m] = max(need[i + 1, m], s)
-    clear = np.empty((n, k))
-    what = np.full((n, k), -1, dtype=np.int64)
-    most = np.empty(k)  # the broad phase (collision.near_targets) for each capsule's most
+    most = np.empty(k)  # per capsule the largest need plus the margin: the broad phase's cut
+    sg = np.empty(n)
     for m in range(k):
-        most[m] = 0.0
+        mv, dv, nd = move[m], dev[m], need[m]
+        for i in range(n - 1):  # vectorises
+            da = 0.0 + (ends[m, 0, i + 1] - ends[m, 0, i]) ** 2
+            da += (ends[m, 1, i + 1] - ends[m, 1, i]) ** 2
+            da += (ends[m, 2, i + 1] - ends[m, 2, i]) ** 2
+            db = 0.0 + (ends[m, 3, i + 1] - ends[m, 3, i]) ** 2
+            db += (ends[m, 4, i + 1] - ends[m, 4, i]) ** 2
+            db += (ends[m, 5, i + 1] - ends[m, 5, i]) ** 2
+            seg = ok[i] & ok[i + 1]
+            mv[i] = math.sqrt(max(da, db)) if seg else 0.0
+            dv[i] = bend(kink, i, m) if seg else 0.0
+        sg[n - 1] = 0.0  # per segment what it needs at its ends: D + 2 dev
+        for i in range(n - 1):
+            sg[i] = mv[i] + 2.0 * dv[i]
+        nd[0] = max(0.0, sg[0])
+        for i in range(1, n):  # vectorises
+            nd[i] = max(max(0.0, sg[i - 1]), sg[i])
+        top = 0.0
         for i in range(n):
-            most[m] = max(most[m], need[i, m])
-        most[m] += inp.margin
+            top = max(top, nd[i])
+        most[m] = top + inp.margin
     near = collision.near_targets(
         ends, ok, inp.caps, Rf, tf, half, centre, inp.has_box, inp.boxes, inp.cyls, most
     )
+    # the capsules checked point by point: those near a target (or any, with meshes); a
+    # capsule near none clears the margin at its points and along its segments (its need
+    # covers them), so it can neither mark a point nor be the nearest where one is marked
     anything = spheres.shape[0] + 1
+    active = [m for m in range(k) if near[m, anything] or inp.meshes.shape[0] > 0]
+    if len(active) == 0:
+        return
+    clear = np.empty((k, n))
+    what = np.full((k, n), -1, dtype=np.int64)
     for i in range(n):
         if code[i] != OK:
             continue
         best, bw = np.inf, -1
-        for m in range(k):
-            cut = inp.margin + need[i, m]
+        for m in active:
+            cut = inp.margin + need[m, i]
             pa, pb = collision.ends_at(ends, m, i)
             c, w = cut, -1
             if near[m, anything]:
@@ -235,22 +245,22 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
                     inp.meshes, inp.mesh_values, Rf, tf, pa, pb, inp.caps[m, 7], c, w,
                     int(inp.caps[m, 0]), first_mesh,
                 )  # fmt: skip
-            clear[i, m] = c
-            what[i, m] = w
+            clear[m, i] = c
+            what[m, i] = w
             if c < best:
                 best, bw = c, w
         if best < inp.margin:
             _mark(code, joint, amount, i, COLLISION, bw, best)
             excess[i] += inp.margin - best
     for i in range(n - 1):
-        if not checked[i] or code[i] != OK or code[i + 1] != OK:
+        if not (ok[i] and ok[i + 1]) or code[i] != OK or code[i + 1] != OK:
             continue
         best, at, bw = np.inf, -1, -1
-        for m in range(k):
-            c = segment_clearance(clear[i, m], clear[i + 1, m], move[i, m], dev[i, m])
+        for m in active:
+            c = segment_clearance(clear[m, i], clear[m, i + 1], move[m, i], dev[m, i])
             if c < best:
-                nearer = i if clear[i, m] <= clear[i + 1, m] else i + 1
-                best, at, bw = c, nearer, what[nearer, m]
+                nearer = i if clear[m, i] <= clear[m, i + 1] else i + 1
+                best, at, bw = c, nearer, what[m, nearer]
         if best < inp.margin:
             _mark(code, joint, amount, at, COLLISION, bw, best)
             excess[at] += inp.margin - best
