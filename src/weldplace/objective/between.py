@@ -186,10 +186,8 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
     first_mesh = collision.FIRST_OBSTACLE + inp.boxes.shape[0] + inp.cyls.shape[0]
     # per capsule and segment i → i+1 (both ends fine): D and dev [m]; per capsule and
     # point the clearance above the margin needed (0 elsewhere): in rows over the seam
-    move = np.zeros((k, n))
-    dev = np.zeros((k, n))
-    need = np.zeros((k, n))
-    kink = np.empty((k, n))
+    rows = np.empty((4, k, n))  # one allocation (a placement of a coarse seam pays for each)
+    move, dev, need, kink = rows[0], rows[1], rows[2], rows[3]
     kinks(ends, ok, kink)
     most = np.empty(k)  # per capsule the largest need plus the margin: the broad phase's cut
     sg = np.empty(n)
@@ -222,8 +220,8 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
     # capsule near none clears the margin at its points and along its segments (its need
     # covers them), so it can neither mark a point nor be the nearest where one is marked
     anything = spheres.shape[0] + 1
-    active = [m for m in range(k) if near[m, anything] or inp.meshes.shape[0] > 0]
-    if len(active) == 0:
+    meshes = inp.meshes.shape[0] > 0
+    if not meshes and not near[:, anything].any():
         return
     clear = np.empty((k, n))
     what = np.full((k, n), -1, dtype=np.int64)
@@ -231,7 +229,9 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
         if code[i] != OK:
             continue
         best, bw = np.inf, -1
-        for m in active:
+        for m in range(k):
+            if not (meshes or near[m, anything]):
+                continue
             cut = inp.margin + need[m, i]
             pa, pb = collision.ends_at(ends, m, i)
             c, w = cut, -1
@@ -240,7 +240,7 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
                     pa, pb, inp.caps[m, 7], int(inp.caps[m, 0]), Rf, tf, half, centre,
                     inp.has_box, inp.boxes, inp.cyls, spheres, cut, -1, br, near, m,
                 )  # fmt: skip
-            if inp.meshes.shape[0] > 0:  # mesh obstacles (cell.meshgrid)
+            if meshes:  # mesh obstacles (cell.meshgrid)
                 c, w = mesh_clearance(
                     inp.meshes, inp.mesh_values, Rf, tf, pa, pb, inp.caps[m, 7], c, w,
                     int(inp.caps[m, 0]), first_mesh,
@@ -256,7 +256,9 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
         if not (ok[i] and ok[i + 1]) or code[i] != OK or code[i + 1] != OK:
             continue
         best, at, bw = np.inf, -1, -1
-        for m in active:
+        for m in range(k):
+            if not (meshes or near[m, anything]):
+                continue
             c = segment_clearance(clear[m, i], clear[m, i + 1], move[m, i], dev[m, i])
             if c < best:
                 nearer = i if clear[m, i] <= clear[m, i + 1] else i + 1
