@@ -88,15 +88,16 @@ def test_the_broad_phase_leaves_out_only_targets_out_of_reach():
     for t in np.flatnonzero(~np.isnan(ev.q).any(axis=(1, 2))):
         R, tw = placement_rotation(X[t])
         q = np.ascontiguousarray(ev.q[t].T)
-        ends, _s, half, centre = collision.capsules_at(
+        ends, spheres, half, centre = collision.capsules_at(
             q, R, tw, inp.box, inp.spheres, inp.origins, inp.tool, inp.n_frames, inp.base,
             inp.caps,
         )  # fmt: skip
         ok = rng.random(q.shape[1]) < 0.8
         cut = rng.uniform(0.0, 0.3, inp.caps.shape[0])
         near = collision.near_targets(
-            ends, ok, inp.caps, R, tw, half, centre, inp.has_box, inp.boxes, inp.cyls, cut
-        )
+            ends, ok, inp.caps, R, tw, half, centre, inp.has_box, inp.boxes, inp.cyls,
+            spheres, cut,
+        )  # fmt: skip
         assert np.array_equal(near[:, -1], near[:, :-1].any(axis=1))
         Tw = np.eye(4)
         Tw[:3, :3], Tw[:3, 3] = R, tw

@@ -202,7 +202,7 @@ def _gap(lo, hi, c, h):
 
 
 @njit(cache=True)
-def near_targets(ends, ok, caps, Rf, tf, half, centre, has_box, boxes, cyls, cut):
+def near_targets(ends, ok, caps, Rf, tf, half, centre, has_box, boxes, cyls, spheres, cut):
     """The broad phase, once per placement: ``near (k, T + 2)`` bool, whether capsule ``m``
     may come within ``cut[m]`` [m] of target ``t`` (columns: the fixture and the obstacles
     in the order of the bounding spheres, then the floor, then any of them) at some point
@@ -210,7 +210,8 @@ def near_targets(ends, ok, caps, Rf, tf, half, centre, has_box, boxes, cyls, cut
     against each obstacle's box and the floor in the base frame, and against the fixture
     box in its own frame (where the base-frame boxes do not already clear it). A target
     not near cannot be nearer than ``cut[m]`` at any of those points, so the point-by-point
-    check (`capsule_clearance`) leaves it out with the same result."""
+    check (`capsule_clearance`) leaves it out with the same result. ``spheres``: those
+    `capsules_at` returns (the fixture's placed)."""
     k = caps.shape[0]
     nb, nc = boxes.shape[0], cyls.shape[0]
     T = 1 + nb + nc
@@ -222,11 +223,7 @@ def near_targets(ends, ok, caps, Rf, tf, half, centre, has_box, boxes, cyls, cut
             continue
         near[m, T] = lo[2] - r < want  # the floor
         if has_box:  # the fixture: its base-frame box first, then in its own frame
-            fc = (
-                Rf[0, 0] * centre[0] + Rf[0, 1] * centre[1] + Rf[0, 2] * centre[2] + tf[0],
-                Rf[1, 0] * centre[0] + Rf[1, 1] * centre[1] + Rf[1, 2] * centre[2] + tf[1],
-                Rf[2, 0] * centre[0] + Rf[2, 1] * centre[1] + Rf[2, 2] * centre[2] + tf[2],
-            )
+            fc = (spheres[0, 0], spheres[0, 1], spheres[0, 2])  # placed (`capsules_at`)
             fh = (
                 abs(Rf[0, 0]) * half[0] + abs(Rf[0, 1]) * half[1] + abs(Rf[0, 2]) * half[2],
                 abs(Rf[1, 0]) * half[0] + abs(Rf[1, 1]) * half[1] + abs(Rf[1, 2]) * half[2],
@@ -264,11 +261,9 @@ def ends_at(ends, m, i):
 def _aabb_gap(a, b, h):
     """Distance from the bounding box of segment ``a → b`` to the box of half sizes ``h``
     (tuples): a lower bound of the segment's distance to the box, for a cheap skip."""
-    g = 0.0
-    for k in range(3):
-        d = max(min(a[k], b[k]) - h[k], -h[k] - max(a[k], b[k]), 0.0)
-        g += d * d
-    return math.sqrt(g)
+    lo = (min(a[0], b[0]), min(a[1], b[1]), min(a[2], b[2]))
+    hi = (max(a[0], b[0]), max(a[1], b[1]), max(a[2], b[2]))
+    return _gap(lo, hi, (0.0, 0.0, 0.0), h)
 
 
 @njit(cache=True, inline="always")

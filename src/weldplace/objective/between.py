@@ -214,8 +214,9 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
             top = max(top, nd[i])
         most[m] = top + inp.margin
     near = collision.near_targets(
-        ends, ok, inp.caps, Rf, tf, half, centre, inp.has_box, inp.boxes, inp.cyls, most
-    )
+        ends, ok, inp.caps, Rf, tf, half, centre, inp.has_box, inp.boxes, inp.cyls,
+        spheres, most,
+    )  # fmt: skip
     # the capsules checked point by point: those near a target (or any, with meshes); a
     # capsule near none clears the margin at its points and along its segments (its need
     # covers them), so it can neither mark a point nor be the nearest where one is marked

@@ -475,7 +475,7 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
     for i in range(n):
         ok[i] = code[i] == OK
     near = collision.near_targets(
-        ends, ok, inp.caps, Rf, tf, half, centre, inp.has_box, inp.boxes, inp.cyls,
+        ends, ok, inp.caps, Rf, tf, half, centre, inp.has_box, inp.boxes, inp.cyls, spheres,
         np.full(inp.caps.shape[0], inp.margin),
     )  # fmt: skip
     for i in range(n):
