@@ -4,6 +4,7 @@ import json
 import time
 
 import numba
+import numpy as np
 import pytest
 from click.testing import CliRunner
 
@@ -51,6 +52,36 @@ def test_estimate_within_a_factor_of_three_of_the_run(problem, one_thread, metho
             break
     assert any(1 / 3 <= r <= 3 for r in ratios), ratios
     assert est.evaluations == budget and est.n_points == problem.n_points
+
+
+class _SlowFirst:
+    """A problem whose first call loads for ``first`` s (as the compiled kernel's first
+    call in a fresh process) and whose later calls cost ``each`` s a placement."""
+
+    def __init__(self, first: float, each: float):
+        self.bounds = ProblemSpec().build().bounds
+        self.first, self.each, self.calls = first, each, []
+
+    def fitness(self, P):
+        self.calls.append(len(P))
+        time.sleep(self.first if len(self.calls) == 1 else self.each * len(P))
+        return np.ones(len(P))
+
+
+@pytest.mark.parametrize("batch", [48, None])
+def test_the_rate_is_never_the_first_calls(batch):
+    """A first call past the whole timing (0.3 s against `TIMING_S`) is only the warm-up:
+    the rate is that of the batches after it, timed at least once."""
+    slow = _SlowFirst(0.3, 2e-5)
+    rate = cost.time_evaluation(slow, batch=batch)
+    assert len(slow.calls) >= 2 and 1e-5 < rate < 1e-3, (rate, slow.calls)
+
+
+def test_the_timing_stops_after_enough_batches():
+    """Fast batches: `TIMED_BATCHES` of them are timed, not `TIMING_S` worth."""
+    fast = _SlowFirst(0.0, 1e-7)
+    cost.time_evaluation(fast, batch=48)
+    assert fast.calls == [1] + [48] * cost.TIMED_BATCHES
 
 
 def test_study_estimate_shares_the_runs_among_workers(problem):

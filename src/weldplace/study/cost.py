@@ -4,7 +4,7 @@ The objective's cost is nearly proportional to the placements evaluated times th
 points (`Problem.fitness` evaluates a batch in one compiled call), so a run's time is
 estimated as ``evaluations × seconds per evaluation``, the latter measured on the real
 problem with random placements inside its bounds, in batches of the optimizer's size
-(`time_evaluation`, ~0.1 s; with a tolerance box, feasible placements weigh half:
+(`time_evaluation`, ~0.1 s at most; with a tolerance box, feasible placements weigh half:
 their box is checked), plus the
 optimizer's own time per evaluation, from a pilot run on a function of no cost
 (`method_seconds`, ~0.1 s). What the estimate leaves out: NSGA-II's bookkeeping (its
@@ -37,8 +37,11 @@ LONG_S = 60.0
 #: share of a coarse-to-fine method's budget spent on the coarse seam (multistart: the
 #: Sobol sample and the coarse CMA-ES phase take at most three quarters)
 COARSE_SHARE = 0.75
-#: seconds of timing per problem measured, and of the optimizer's pilot run
+#: seconds of timing per problem measured, and of the optimizer's pilot run, at most
 TIMING_S = 0.1
+#: batches timed, at least one and at most this many within `TIMING_S` (their median is
+#: the rate: a few are enough for a pause of the process not to count)
+TIMED_BATCHES = 12
 #: share of a run's evaluations taken to lie where the placement is feasible (a search
 #: converges there); with a tolerance box those cost more than random placements, which
 #: are mostly infeasible and skip the box's check (pso on the default case at 20 mm: 48
@@ -93,11 +96,13 @@ def time_evaluation(
     """Seconds per placement of ``problem.fitness``, measured on random placements inside
     the problem's bounds: one call to warm up, then batches of ``batch`` placements (the
     optimizer's own batch: small kernel calls cost more per placement), or of 8, 32, 128
-    and 512 (the last repeated) where none is given, until ``seconds`` have passed; the
-    median over the batches (of 32 or more without ``batch``; of all, where the problem
-    is so slow that none was reached), so that a pause of the process on a busy machine
-    does not count as the kernel's. With a tolerance box (``problem.robust``) the feasible
-    placements met on the way are timed too, in a batch of the same size (the median of
+    and 512 (the last repeated) where none is given, until ``seconds`` have passed or
+    `TIMED_BATCHES` have been timed (one at least); the median over the batches (of 32 or
+    more without ``batch``; of all, where the problem is so slow that none was reached),
+    so that a pause of the process on a busy machine does not count as the kernel's. The
+    warm-up's own time never counts: in a fresh process its call may load the compiled
+    kernel (~0.5 s). With a tolerance box (``problem.robust``) the feasible placements met
+    on the way are timed too, in a batch of the same size (the median of
     `FEASIBLE_REPEATS`), and weigh `FEASIBLE_SHARE`."""
     rng = np.random.default_rng(seed)
     lo, hi = problem.bounds.lo, problem.bounds.hi
@@ -106,16 +111,18 @@ def time_evaluation(
     rates = [(1, time.perf_counter() - t0)]
     sizes = iter((batch,) if batch else (8, 32, 128))
     last = batch or 512
-    feasible = []
-    while time.perf_counter() - t0 < seconds:
+    least = 1 if batch else 32
+    feasible, counted = [], 0
+    while len(rates) < 2 or (time.perf_counter() - t0 < seconds and counted < TIMED_BATCHES):
         m = next(sizes, last)
         P = lo + (hi - lo) * rng.random((m, 6))
         t = time.perf_counter()
         f = problem.fitness(P)
         rates.append((m, (time.perf_counter() - t) / m))
         feasible.append(P[np.asarray(f) <= 0.0])
-    least = 1 if batch else 32
-    big = [r for m, r in rates[1:] if m >= least] or [rates[0][1]]
+        counted += m >= least
+    timed = rates[1:]
+    big = [r for m, r in timed if m >= least] or [r for _m, r in timed]
     rate = float(np.median(big))
     good = np.concatenate(feasible) if feasible else np.zeros((0, 6))
     if not getattr(problem, "robust", False) or len(good) == 0:
