@@ -1,14 +1,17 @@
 """Issue #23's targets, each measured before (main at c0e9b44) and after (this tree) in one run.
 
     python benchmarks/bench_targets.py [--repeat 3] [--ref c0e9b44] [--margin-budget 75000]
-        [--before-src DIR] [--only kernel,optimize,positioner,pareto,margin]
+        [--before-src DIR] [--only kernel,optimize,positioner,pareto,margin] [--no-bytecode]
 
 The reference tree is exported with ``git archive REF src`` into a temporary folder; every
 measurement runs in a subprocess with ``PYTHONPATH`` pointing at one tree, before and after
 interleaved (same load), after one untimed warm-up run each (compile, caches; a fresh
 export compiles the kernel cold: ``--before-src`` reuses an exported tree and its cache). Wall times
-of whole commands (interpreter start included), medians of ``--repeat``. Targets (warm, the
-2-core development machine):
+of whole commands (interpreter start included), medians of ``--repeat``. Python's bytecode
+cache is warm too, as in an installed package: the runs drop ``PYTHONDONTWRITEBYTECODE``
+(set on the development machine, where it made every command compile weldplace's ~90
+modules from source, ~0.2 s); ``--no-bytecode`` keeps it. Targets (warm, the 2-core
+development machine):
 
 - the kernel with collisions on: ≥ 1.5e7 point evaluations/s on 2 threads, ≤ 1.5× the
   kernel without (curved-panel, 159 points, 50 placements near a feasible one);
@@ -66,10 +69,19 @@ def export(ref: str, into: Path) -> Path:
     return into / "src"
 
 
-def run(src: Path, args: list[str], cwd: Path) -> float:
+def tree_env(src: Path, bytecode: bool) -> dict:
+    """The environment of a run on the tree ``src``: its ``PYTHONPATH``, and with
+    ``bytecode`` Python's bytecode cache on (``PYTHONDONTWRITEBYTECODE`` dropped)."""
+    env = dict(os.environ, PYTHONPATH=str(src))
+    if bytecode:
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
+    return env
+
+
+def run(src: Path, args: list[str], cwd: Path, bytecode: bool) -> float:
     """Wall time [s] of ``python -m weldplace ARGS`` on the tree ``src`` (an ``{out}`` in
     ARGS: a new folder under ``cwd``, as a command that requires ``--out`` needs)."""
-    env = dict(os.environ, PYTHONPATH=str(src))
+    env = tree_env(src, bytecode)
     out = tempfile.mkdtemp(dir=cwd)
     args = [a.replace("{out}", str(Path(out) / "run")) for a in args]
     t0 = time.perf_counter()
@@ -96,8 +108,8 @@ def command_table(budget: int) -> list[tuple[str, str, list[str]]]:
     ]
 
 
-def kernel_ns(src: Path, repeats: int) -> dict:
-    env = dict(os.environ, PYTHONPATH=str(src))
+def kernel_ns(src: Path, repeats: int, bytecode: bool) -> dict:
+    env = tree_env(src, bytecode)
     code = KERNEL.replace("REPEATS", str(repeats))
     res = subprocess.run([sys.executable, "-c", code], check=True, env=env, capture_output=True)
     return json.loads(res.stdout)
@@ -111,7 +123,9 @@ def main() -> None:
     ap.add_argument("--kernel-repeats", type=int, default=200)
     ap.add_argument("--before-src", type=Path, default=None, help="an exported src/ to reuse")
     ap.add_argument("--only", default="kernel,optimize,positioner,pareto,margin")
+    ap.add_argument("--no-bytecode", action="store_true", help="keep PYTHONDONTWRITEBYTECODE")
     args = ap.parse_args()
+    bytecode = not args.no_bytecode
     only = set(args.only.split(","))
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -128,11 +142,11 @@ def main() -> None:
         for rep in range(args.repeat + 1):  # rep 0: warm-up (compile, caches), untimed
             for tree, src in trees.items():
                 if "kernel" in only:
-                    k = kernel_ns(src, args.kernel_repeats if rep else 2)
+                    k = kernel_ns(src, args.kernel_repeats if rep else 2, bytecode)
                     if rep:
                         kern[tree].append(k)
                 for name, cmd in commands.items():
-                    t = run(src, cmd, work)
+                    t = run(src, cmd, work, bytecode)
                     if rep:
                         times[(name, tree)].append(t)
         med = {key: statistics.median(v) for key, v in times.items()}
@@ -142,6 +156,8 @@ def main() -> None:
             "pareto default [s]": 10.0,
         }
         print(f"load average at the end: {os.getloadavg()[0]:.2f} (1 min), {os.cpu_count()} CPUs")
+        cached = "kept as set" if args.no_bytecode else "on (PYTHONDONTWRITEBYTECODE dropped)"
+        print(f"Python's bytecode cache: {cached}")
         print(f"{'target':58s} {'before':>10s} {'after':>10s} {'goal':>10s}")
         for name in ("on", "off") if "kernel" in only else ():
             row = {t: statistics.median(k[name] for k in kern[t]) for t in trees}

@@ -9,6 +9,7 @@ import pytest
 
 from weldplace.errors import InputError, SeamError
 from weldplace.objective import problem as problem_module
+from weldplace.objective.problem import POINT_BYTES
 from weldplace.objective.spec import ProblemSpec
 
 #: the knife edge: `fitness` is then the lean path, ``evaluate(...).fitness`` bit for bit
@@ -52,6 +53,35 @@ def test_chunks_give_the_same_answer_as_one_call(monkeypatch):
         np.testing.assert_array_equal(
             lean.objective_fitness(objective), whole.objective_fitness(objective)
         )
+
+
+def test_lent_tables_change_no_value_and_leak_into_no_result(monkeypatch):
+    """The lean paths' per-point tables are lent from call to call (`_PointTables`): the
+    fitness of a batch is the same with fresh tables, whatever was evaluated before it in
+    a smaller or larger batch, on the robust default (its box check reads the lent ``q``)
+    and the knife edge; a table handed out by ``evaluate`` is the caller's and stays as it
+    was while others are evaluated; a table past `REUSED_TABLE_BYTES` is not kept."""
+    P, other = _placements(40, seed=1), _placements(64, seed=2)
+    for spec in (ProblemSpec(spacing_mm=20.0), SPEC):
+        prob = spec.build()
+        monkeypatch.setattr(problem_module, "REUSED_TABLE_BYTES", -1)  # fresh every call
+        fresh = prob.fitness(P)
+        monkeypatch.setattr(problem_module, "REUSED_TABLE_BYTES", 32 * 2**20)
+        prob.fitness(other)  # a table lent for 64 placements, then for the 40 below
+        kept = prob.evaluate(P)
+        q, S = kept.q.copy(), kept.S.copy()
+        for before in (other, other[:7], P[::-1]):
+            prob.fitness(before)
+            np.testing.assert_array_equal(kept.q, q)  # the caller's, untouched
+            np.testing.assert_array_equal(kept.S, S)
+            np.testing.assert_array_equal(prob.fitness(P), fresh)
+            np.testing.assert_array_equal(prob.evaluate(P, keep_points=False).S_P, kept.S_P)
+        np.testing.assert_array_equal(kept.fitness, fresh)
+        assert prob._tables._tables[0] >= len(other)  # lent: kept from call to call
+    big = SPEC.build()
+    monkeypatch.setattr(problem_module, "REUSED_TABLE_BYTES", 3 * big.n_points * POINT_BYTES)
+    big.fitness(P)
+    assert big._tables._tables is None  # 40 placements: past the limit, fresh
 
 
 def test_a_table_too_large_is_refused_before_allocation(monkeypatch):

@@ -42,6 +42,9 @@ POINT_BYTES = layout.POINT_BYTES
 CHUNK_BYTES = 256 * 2**20
 #: The largest per-point table `Problem.evaluate` returns; `Problem.fitness` needs none.
 MAX_TABLE_BYTES = 2**30
+#: Per-point tables up to this size are reused from call to call where none is handed out
+#: (`_PointTables`); larger ones are fresh every call.
+REUSED_TABLE_BYTES = 32 * 2**20
 #: Placements up to this far [m] outside the bounds' x, y, z still use the obstacles
 #: culled for the bounds (`Problem._cull`): a tolerance box around a placement at a bound.
 CULL_PAD = 0.05
@@ -127,6 +130,27 @@ def _take(value, rows):
 _FIELDS = tuple(Evaluation.__dataclass_fields__)
 
 
+class _PointTables:
+    """The kernel's per-point arrays, lent from call to call to the paths that hand none
+    of them out (`Problem.fitness`, ``evaluate(keep_points=False)``): a fresh table of a
+    few MB costs about 1 ms a call in page faults (numpy asks for huge pages from 4 MB on),
+    a sixth of a coarse search batch's kernel time. The kernel writes every per-point
+    value it later reads, so a lent table holds nothing of the call before. Tables past
+    `REUSED_TABLE_BYTES` are fresh every call (a large batch, and memory given back)."""
+
+    def __init__(self):
+        self._tables: tuple | None = None  # (rows, n, per-point arrays)
+
+    def allocate(self, m: int, n: int, rows: int) -> layout.KernelOutput:
+        """`layout.allocate` with the per-point arrays lent where small enough."""
+        if rows * n * POINT_BYTES > REUSED_TABLE_BYTES:
+            return layout.allocate(m, n, rows)
+        if self._tables is None or self._tables[0] < rows or self._tables[1] != n:
+            self._tables = (rows, n, layout.allocate(0, n, rows)[len(layout.SUMMARIES) :])
+        summaries = layout.allocate(m, n, 0)[: len(layout.SUMMARIES)]
+        return layout.KernelOutput(*summaries, *(a[:rows] for a in self._tables[2]))
+
+
 @dataclass(frozen=True, eq=False)
 class Problem:
     """Where to put ``seam`` in front of ``robot``: maximise S_P subject to feasibility.
@@ -158,6 +182,7 @@ class Problem:
     _input: layout.KernelInput = field(init=False, repr=False)
     _robot: Robot = field(init=False, repr=False)
     _culled: tuple | None = field(init=False, repr=False)
+    _tables: _PointTables = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         check_ik_family(self.robot)
@@ -200,6 +225,7 @@ class Problem:
         object.__setattr__(self, "_robot", robot)
         object.__setattr__(self, "_input", pack(self.cell))
         object.__setattr__(self, "_culled", self._cull(pack))
+        object.__setattr__(self, "_tables", _PointTables())
 
     def _cull(self, pack):
         """The kernel's input without the obstacles that nothing can touch at a placement
@@ -326,7 +352,10 @@ class Problem:
             raise InputError(f"placements must have shape (m, 6), got {P.shape}")
         if not np.all(np.isfinite(P)):
             raise InputError("placements must be finite numbers")
-        out = layout.allocate(len(P), self.seam.n, self._rows(len(P), keep_points))
+        rows = self._rows(len(P), keep_points)
+        # tables handed out are the caller's; others are lent (`_PointTables`)
+        make = layout.allocate if point_fields else self._tables.allocate
+        out = make(len(P), self.seam.n, rows)
         if point_fields and not deflection:
             out.deviation.fill(np.nan)  # the kernel leaves it unwritten; the lean path drops it
         freq = (np.zeros(len(P), np.int64), np.zeros(len(P)))
