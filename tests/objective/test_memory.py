@@ -28,10 +28,10 @@ def test_chunks_give_the_same_answer_as_one_call(monkeypatch):
     prob = SPEC.build()
     P = _placements(13)
     whole = prob.evaluate(P)
-    # three placements' per-point arrays per kernel call: five chunks
-    monkeypatch.setattr(
-        problem_module, "CHUNK_BYTES", 3 * prob.n_points * problem_module.POINT_BYTES
-    )
+    # three placements' per-point arrays per kernel call: five chunks, lean or not
+    three = 3 * prob.n_points * problem_module.POINT_BYTES
+    monkeypatch.setattr(problem_module, "CHUNK_BYTES", three)
+    monkeypatch.setattr(problem_module, "REUSED_TABLE_BYTES", three)
     chunked = prob.evaluate(P)
     lean = prob.evaluate(P, keep_points=False)
     # every per-placement field (a field the chunking forgot read another chunk's rows)
@@ -78,10 +78,10 @@ def test_lent_tables_change_no_value_and_leak_into_no_result(monkeypatch):
             np.testing.assert_array_equal(prob.evaluate(P, keep_points=False).S_P, kept.S_P)
         np.testing.assert_array_equal(kept.fitness, fresh)
         assert prob._tables._tables[0] >= len(other)  # lent: kept from call to call
-    big = SPEC.build()
-    monkeypatch.setattr(problem_module, "REUSED_TABLE_BYTES", 3 * big.n_points * POINT_BYTES)
-    big.fitness(P)
-    assert big._tables._tables is None  # 40 placements: past the limit, fresh
+    big = SPEC.build()  # one placement's table past the limit (a seam of ~250,000 points)
+    monkeypatch.setattr(problem_module, "REUSED_TABLE_BYTES", big.n_points * POINT_BYTES - 1)
+    np.testing.assert_array_equal(big.fitness(P), prob.fitness(P))
+    assert big._tables._tables is None  # fresh every call
 
 
 def test_a_table_too_large_is_refused_before_allocation(monkeypatch):

@@ -56,9 +56,9 @@ def test_lean_path_in_chunks_equals_the_full_evaluation(monkeypatch):
     P = BEST + rng.normal(0, [0.05, 0, 0.05, 4, 4, 4], (12, 6))
     P[:, 1] = 0.0
     full = con.evaluate(P)
-    monkeypatch.setattr(
-        problem_module, "CHUNK_BYTES", 3 * con.n_points * problem_module.POINT_BYTES
-    )
+    three = 3 * con.n_points * problem_module.POINT_BYTES  # the lean path's kernel calls
+    monkeypatch.setattr(problem_module, "CHUNK_BYTES", three)
+    monkeypatch.setattr(problem_module, "REUSED_TABLE_BYTES", three)
     np.testing.assert_array_equal(con.fitness(P), full.fitness)
     assert 0 < full.feasible.sum() < len(P) or full.frequency_violations.any()
 

@@ -43,7 +43,7 @@ CHUNK_BYTES = 256 * 2**20
 #: The largest per-point table `Problem.evaluate` returns; `Problem.fitness` needs none.
 MAX_TABLE_BYTES = 2**30
 #: Per-point tables up to this size are reused from call to call where none is handed out
-#: (`_PointTables`); larger ones are fresh every call.
+#: (`_PointTables`), and the lean paths call the kernel on as many placements as fill one.
 REUSED_TABLE_BYTES = 32 * 2**20
 #: Placements up to this far [m] outside the bounds' x, y, z still use the obstacles
 #: culled for the bounds (`Problem._cull`): a tolerance box around a placement at a bound.
@@ -427,11 +427,11 @@ class Problem:
     def _robust(self, P: np.ndarray):
         """Deb's scalar and robust feasibility of ``P (m, 6)``: a placement feasible at itself
         but not over its tolerance box (`robust.robust_violation`) gets 1 + that violation.
-        In blocks of placements whose per-point results stay under `CHUNK_BYTES` (and the
-        table limit `MAX_TABLE_BYTES`)."""
+        In blocks of placements whose per-point results fit a lent table (`_chunk`) and the
+        table limit `MAX_TABLE_BYTES`."""
         f, ok = np.empty(len(P)), np.zeros(len(P), bool)
         n = self.seam.n
-        block = max(1, min(CHUNK_BYTES, MAX_TABLE_BYTES) // (n * POINT_BYTES))
+        block = min(self._chunk(lean=True), max(1, MAX_TABLE_BYTES // (n * POINT_BYTES)))
         for a in range(0, len(P), block):
             ev = self._evaluate(P[a : a + block], True, self.objective == DEVIATION, False)
             fb = ev.objective_fitness(self.objective)
@@ -445,12 +445,18 @@ class Problem:
             f[a : a + len(fb)] = fb
         return f, ok
 
+    def _chunk(self, lean: bool) -> int:
+        """Placements per kernel call: per-point arrays under `CHUNK_BYTES` where the
+        caller's table holds them all, under `REUSED_TABLE_BYTES` where one table is reused
+        (``lean``: then it is lent, `_PointTables`, and no call faults in fresh pages)."""
+        size = REUSED_TABLE_BYTES if lean else CHUNK_BYTES
+        return max(1, size // (self.seam.n * POINT_BYTES))
+
     def _rows(self, m: int, keep_points: bool) -> int:
         """Placements the per-point arrays hold: all ``m``, or one chunk's worth (lean)."""
         n = self.seam.n
-        chunk = max(1, CHUNK_BYTES // (n * POINT_BYTES))
         if not keep_points:
-            return min(m, chunk)
+            return min(m, self._chunk(lean=True))
         need = m * n * POINT_BYTES
         if need > MAX_TABLE_BYTES:
             raise InputError(
@@ -464,10 +470,10 @@ class Problem:
         self, P, out: layout.KernelOutput, keep_points: bool, freq, deflection: bool = True
     ) -> None:
         """The compiled kernel over ``P`` in chunks of placements whose per-point arrays
-        stay under `CHUNK_BYTES`; ``out`` holds per-point rows for all, or one chunk reused.
-        With a frequency margin, ``freq`` (count, shortfall) gets its violations."""
+        stay under `CHUNK_BYTES`; ``out`` holds per-point rows for all, or one chunk reused
+        (`_chunk`). With a frequency margin, ``freq`` (count, shortfall) gets its violations."""
         m, n = len(P), self.seam.n
-        chunk = max(1, CHUNK_BYTES // (n * POINT_BYTES))
+        chunk = self._chunk(lean=not keep_points)
         culled = self._culled if self._culled is not None and self._inside_cull(P) else None
         inp = self._input if culled is None else culled[0]
         if not deflection:
