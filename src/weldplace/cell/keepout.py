@@ -11,9 +11,12 @@ from weldplace.jitcache import njit
 
 
 @njit(cache=True, inline="always")
-def _turn(o, a, b):
-    """z of (a − o) × (b − o): > 0 for a left turn."""
-    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+def _turn(H, k, P, i):
+    """z of (a − o) × (b − o) for o, a = rows ``k − 2``, ``k − 1`` of ``H`` and b = row ``i``
+    of ``P``: > 0 for a left turn (indices, not row views: a view's reference counting
+    cost more than the product)."""
+    ox, oy, ax, ay = H[k - 2, 0], H[k - 2, 1], H[k - 1, 0], H[k - 1, 1]
+    return (ax - ox) * (P[i, 1] - oy) - (ay - oy) * (P[i, 0] - ox)
 
 
 @njit(cache=True)
@@ -33,13 +36,13 @@ def hull_distance(pts, m):
     hull = np.empty((2 * m + 1, 2))
     h = 0
     for i in range(m):  # lower hull
-        while h >= 2 and _turn(hull[h - 2], hull[h - 1], P[i]) <= 0.0:
+        while h >= 2 and _turn(hull, h, P, i) <= 0.0:
             h -= 1
         hull[h, 0], hull[h, 1] = P[i, 0], P[i, 1]  # (an array copy compiles a shape check)
         h += 1
     lower = h + 1
     for i in range(m - 2, -1, -1):  # upper hull
-        while h >= lower and _turn(hull[h - 2], hull[h - 1], P[i]) <= 0.0:
+        while h >= lower and _turn(hull, h, P, i) <= 0.0:
             h -= 1
         hull[h, 0], hull[h, 1] = P[i, 0], P[i, 1]  # (an array copy compiles a shape check)
         h += 1
