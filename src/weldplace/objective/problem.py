@@ -133,10 +133,11 @@ _FIELDS = tuple(Evaluation.__dataclass_fields__)
 class _PointTables:
     """The kernel's per-point arrays, lent from call to call to the paths that hand none
     of them out (`Problem.fitness`, ``evaluate(keep_points=False)``): a fresh table of a
-    few MB costs about 1 ms a call in page faults (numpy asks for huge pages from 4 MB on),
-    a sixth of a coarse search batch's kernel time. The kernel writes every per-point
-    value it later reads, so a lent table holds nothing of the call before. Tables past
-    `REUSED_TABLE_BYTES` are fresh every call (a large batch, and memory given back)."""
+    few MB cost 0.75–1.1 ms a call in page faults on the development machine (a virtual
+    one, ~1.25 µs a page), 12–20 % of a search batch's kernel time (docs/speed.md). The
+    kernel writes every per-point value it later reads, so a lent table holds nothing of
+    the call before. Tables past `REUSED_TABLE_BYTES` are fresh every call. One caller at
+    a time: a `Problem` is not shared between threads."""
 
     def __init__(self):
         self._tables: tuple | None = None  # (rows, n, per-point arrays)
