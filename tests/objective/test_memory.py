@@ -77,11 +77,11 @@ def test_lent_tables_change_no_value_and_leak_into_no_result(monkeypatch):
             np.testing.assert_array_equal(prob.fitness(P), fresh)
             np.testing.assert_array_equal(prob.evaluate(P, keep_points=False).S_P, kept.S_P)
         np.testing.assert_array_equal(kept.fitness, fresh)
-        assert prob._tables._tables[0] >= len(other)  # lent: kept from call to call
+        assert len(prob._tables.arrays[0]) >= len(other)  # lent: kept from call to call
     big = SPEC.build()  # one placement's table past the limit (a seam of ~250,000 points)
     monkeypatch.setattr(problem_module, "REUSED_TABLE_BYTES", big.n_points * POINT_BYTES - 1)
     np.testing.assert_array_equal(big.fitness(P), prob.fitness(P))
-    assert big._tables._tables is None  # fresh every call
+    assert big._tables.arrays is None  # fresh every call
 
 
 def test_a_table_too_large_is_refused_before_allocation(monkeypatch):

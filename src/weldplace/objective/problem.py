@@ -140,16 +140,17 @@ class _PointTables:
     a time: a `Problem` is not shared between threads."""
 
     def __init__(self):
-        self._tables: tuple | None = None  # (rows, n, per-point arrays)
+        self.arrays: tuple | None = None  #: the per-point arrays lent, (rows, n, …) each
 
     def allocate(self, m: int, n: int, rows: int) -> layout.KernelOutput:
         """`layout.allocate` with the per-point arrays lent where small enough."""
         if rows * n * POINT_BYTES > REUSED_TABLE_BYTES:
             return layout.allocate(m, n, rows)
-        if self._tables is None or self._tables[0] < rows or self._tables[1] != n:
-            self._tables = (rows, n, layout.allocate(0, n, rows)[len(layout.SUMMARIES) :])
+        held = self.arrays[0].shape if self.arrays is not None else (0, 0)
+        if held[0] < rows or held[1] != n:
+            self.arrays = layout.allocate(0, n, rows)[len(layout.SUMMARIES) :]
         summaries = layout.allocate(m, n, 0)[: len(layout.SUMMARIES)]
-        return layout.KernelOutput(*summaries, *(a[:rows] for a in self._tables[2]))
+        return layout.KernelOutput(*summaries, *(a[:rows] for a in self.arrays))
 
 
 @dataclass(frozen=True, eq=False)
