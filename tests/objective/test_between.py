@@ -156,6 +156,61 @@ def test_a_joint_peaking_between_points():
             assert amount[2] == pytest.approx(lift - 0.01 + 0.02, abs=1e-12)
 
 
+def _limit_buffers(rng, trials, n):
+    """Joint paths that graze their limits between points, elbows near full stretch,
+    unreachable points (some not finite) and points failing already: ``(buf, code)`` per
+    trial, as `kernel.follow_joints` leaves them."""
+    r = robot()
+    lo, hi = r.qlim[:, 0], r.qlim[:, 1]
+    psi = np.arctan2(-r.d[3], r.a[3])
+    beta0 = r.offset[2] + psi
+    s = np.arange(n) - rng.uniform(0, n, (trials, 1, 1))
+    top = np.where(rng.random((trials, 6, 1)) < 0.5, lo[:, None], hi[:, None])
+    sign = np.where(top == hi[:, None], -1.0, 1.0)
+    bend = 10.0 ** rng.uniform(-6, -2, (trials, 6, 1))
+    lift = rng.normal(0, 1e-3, (trials, 6, 1))
+    q = top + sign * (bend * s**2 - lift)  # each joint's parabola peaks near its limit
+    beta = (
+        rng.choice([0.0, np.pi], (trials, 1))
+        + rng.normal(0, 3e-3, (trials, 1))
+        + (rng.normal(0, 1e-4, (trials, 1)) * s[:, 0] ** 2)
+    )
+    q[:, 2] = np.where(rng.random((trials, 1)) < 0.5, beta - beta0, q[:, 2])
+    buf = np.zeros((trials, layout.N_ROWS, n))
+    buf[:, layout.ROW_Q : layout.ROW_Q + 6] = q
+    code = np.zeros((trials, n), np.int8)
+    gone = rng.random((trials, n)) < 0.05
+    buf[:, layout.ROW_DEFICIT][gone] = 0.01
+    code[gone] = Failure.UNREACHABLE
+    nan = gone & (rng.random((trials, n)) < 0.3)
+    buf[:, layout.ROW_Q + 1][nan] = np.nan
+    code[~gone & (rng.random((trials, n)) < 0.05)] = Failure.LIMIT
+    return buf, code, (lo.copy(), hi.copy(), beta0)
+
+
+def test_the_screen_leaves_out_only_segments_that_mark_nothing():
+    """`between.segment_limits` with its screen and without: the same codes, joints,
+    amounts and excess, bit for bit, on paths that graze the limits and the reach between
+    points (most of them marked); with the screen most segments are left out."""
+    rng = np.random.default_rng(7)
+    bufs, codes, args = _limit_buffers(rng, 600, 40)
+    marked = 0
+    for buf, code0 in zip(bufs, codes, strict=True):
+        got = []
+        for screen in (False, True):
+            code, joint = code0.copy(), np.full(40, -1, np.int16)
+            amount, excess = np.zeros(40), np.zeros(40)
+            between.segment_limits(buf, *args, code, joint, amount, excess, screen)
+            got.append((code, joint, amount, excess))
+        for a, b in zip(*got, strict=True):
+            np.testing.assert_array_equal(a, b)
+        marked += int((got[0][0] != code0).any())
+    assert marked > 300  # the limits are met between points in most trials
+    wanted = np.ones(39, bool)
+    between._screen(np.zeros_like(bufs[0]), *args, wanted)  # every joint at 0, the elbow at −beta0
+    assert not wanted.any()
+
+
 def test_seam_segments_against_the_keep_out():
     """A chord between two points outside the keep-out that cuts into it: the compiled
     depth against sampling, and the exact value."""
@@ -165,6 +220,57 @@ def test_seam_segments_against_the_keep_out():
     assert got == pytest.approx(between_reference.seam_keepout(pts, 1.2, 1.5), abs=1e-9)
     high = pts + np.array([0.0, 0.0, 2.0])  # above the cylinder: nothing
     assert between.seam_keepout(high, 1.2, 1.5) == 0.0
+
+
+def test_the_need_bound_is_never_below_the_needs():
+    """`between.need_bound`, the broad phase's first cut, against the cut of the needs
+    themselves (`between.needs`): never below, on capsule paths that walk, curve and zigzag
+    (where the bound is reached: each step ±s in every coordinate), with points not fine."""
+    rng = np.random.default_rng(11)
+    k, n, margin = 3, 30, 0.02
+    tight = 0.0
+    for trial in range(400):
+        step = 10.0 ** rng.uniform(-4, -1)
+        if trial % 4 == 0:  # zigzag: every coordinate of both ends ±step in turn
+            ends = np.cumsum(step * (-1.0) ** np.arange(n) * np.ones((k, 6, 1)), axis=2)
+        else:
+            ends = np.cumsum(rng.normal(0, step, (k, 6, n)), axis=2)
+            ends += rng.normal(0, step, (k, 6, 1)) * (np.arange(n) - n / 2) ** 2 / n
+        ok = rng.random(n) > (0.0 if trial % 2 else 0.2)
+        ends[:, :, ~ok] = rng.normal(0, 100.0, (k, 6, (~ok).sum()))  # garbage where not fine
+        cut = between.needs(ends, ok, margin, np.empty((4, k, n)))
+        bound = between.need_bound(ends, ok, margin)
+        assert np.all(bound >= cut), trial
+        tight = max(tight, float(np.max((cut - margin) / (bound - margin))))
+    assert tight > 0.99  # the zigzags reach it
+
+
+def test_the_keep_out_screen_changes_no_depth():
+    """`between.seam_keepout` with its screen and without, bit for bit, on seams of coarse
+    and fine steps that pass near, into and above the keep-out cylinder; chords cut into
+    it beyond their points in most of them."""
+    rng = np.random.default_rng(3)
+    cut = 0
+    for _ in range(3000):
+        n = int(rng.integers(2, 40))
+        radius, height = rng.uniform(0.2, 1.0), rng.uniform(0.5, 1.5)
+        if rng.random() < 0.5:  # a random walk, anywhere
+            start = rng.uniform(-1.5, 1.5, 3) * [1, 1, 0.8] + [0, 0, 0.7]
+            steps = rng.normal(0, 10.0 ** rng.uniform(-3, -0.5), (n, 3))
+            pts = start + np.cumsum(steps, axis=0)
+        else:  # a chord past the axis, its points just outside the radius
+            a, b = rng.uniform(0, 2 * np.pi, 2)
+            way = np.array([[np.cos(a), np.sin(a)], [np.cos(b), np.sin(b)]])
+            ends = radius * rng.uniform(1.0, 1.3, (2, 1)) * way
+            t = np.linspace(0, 1, n)
+            z = rng.uniform(-0.2, height + 0.2, 2)
+            pts = np.column_stack(
+                [ends[0] + t[:, None] * (ends[1] - ends[0]), z[0] + t * (z[1] - z[0])]
+            )
+        plain = between.seam_keepout(pts, radius, height, False)
+        assert between.seam_keepout(pts, radius, height) == plain
+        cut += plain > 0.0
+    assert cut > 600
 
 
 @pytest.mark.parametrize("name", list(SEAMS))

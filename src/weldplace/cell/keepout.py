@@ -9,6 +9,10 @@ import numpy as np
 
 from weldplace.jitcache import njit
 
+#: [m] how far a lower bound of the fixture's distance from the keep-out's axis must clear
+#: its radius for `cell_violation` to leave the exact distance out (round-off is ~1e-15)
+AXIS_SLACK = 1e-9
+
 
 @njit(cache=True, inline="always")
 def _turn(H, k, P, i):
@@ -22,6 +26,13 @@ def _turn(H, k, P, i):
 @njit(cache=True)
 def hull_distance(pts, m):
     """Distance [m] from the origin to the convex hull of the first ``m`` 2-D points."""
+    return hull_nearest(pts, m)[0]
+
+
+@njit(cache=True)
+def hull_nearest(pts, m):
+    """`hull_distance` and the hull's point nearest the origin: ``(d, x, y)`` [m] (the
+    origin itself where it lies inside)."""
     P = np.empty((m, 2))  # the points by x + 1e-9·y, insertion-sorted (m ≤ 32: numba's
     key = np.empty(m)  # argsort compiles a quicksort, 15 % of the kernel's compile time)
     for i in range(m):
@@ -56,16 +67,19 @@ def hull_distance(pts, m):
                 inside = False
                 break
         if inside:
-            return 0.0
-    best = math.hypot(hull[0, 0], hull[0, 1])
+            return 0.0, 0.0, 0.0
+    best, nx, ny = math.hypot(hull[0, 0], hull[0, 1]), hull[0, 0], hull[0, 1]
     for k in range(h):
         ax, ay = hull[k, 0], hull[k, 1]
         bx, by = hull[(k + 1) % h, 0], hull[(k + 1) % h, 1]
         ex, ey = bx - ax, by - ay
         ee = ex * ex + ey * ey
         t = 0.0 if ee == 0.0 else min(1.0, max(0.0, -(ax * ex + ay * ey) / ee))
-        best = min(best, math.hypot(ax + t * ex, ay + t * ey))
-    return best
+        px, py = ax + t * ex, ay + t * ey
+        d = math.hypot(px, py)
+        if d < best:
+            best, nx, ny = d, px, py
+    return best, nx, ny
 
 
 @njit(cache=True)
@@ -113,19 +127,26 @@ def box_axis_distance(corners, height):
 
 
 @njit(cache=True)
-def cell_violation(Rw, tw, box, has_box, pts, radius, height):
+def cell_violation(Rw, tw, box, has_box, pts, radius, height, ux=0.0, uy=0.0):
     """Depth [m] by which the placed fixture box and seam points break the cell.
 
     Floor: how far the lowest box corner or seam point lies below z = 0. Keep-out
     cylinder (``radius``, floor to ``height``): ``radius − d``, with ``d`` the exact
     `box_axis_distance` (and each seam point's own distance to the axis).
+
+    ``(ux, uy)``, a horizontal unit vector or 0, lets the box's exact distance go where
+    the corners' least ``u · corner``, a lower bound of it, already clears the radius by
+    `AXIS_SLACK` [m] (the box then adds nothing to the keep-out's depth: the same value).
     """
     floor, cyl = 0.0, 0.0
     if has_box:
         corners = box_corners(Rw, tw, box)
+        least = np.inf
         for c in range(8):
             floor = max(floor, -corners[c, 2])
-        cyl = max(cyl, radius - box_axis_distance(corners, height))
+            least = min(least, ux * corners[c, 0] + uy * corners[c, 1])
+        if not least > radius + AXIS_SLACK:
+            cyl = max(cyl, radius - box_axis_distance(corners, height))
     for i in range(pts.shape[0]):
         floor = max(floor, -pts[i, 2])
         if 0.0 <= pts[i, 2] <= height:

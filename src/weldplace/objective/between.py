@@ -26,6 +26,7 @@ import math
 import numpy as np
 
 from weldplace.cell import collision
+from weldplace.cell.collision import fast_sincos
 from weldplace.cell.meshgrid import mesh_clearance
 from weldplace.jitcache import njit
 from weldplace.objective.codes import Failure
@@ -38,6 +39,9 @@ OK, UNREACHABLE, LIMIT, COLLISION = (
 #: the bound on a segment's path curvature, in units of the largest second difference at its
 #: ends (which is the curvature of a parabola through three neighbours): a factor 2 of safety
 CURVE = 2.0
+#: [m] the screen of `seam_keepout`: a distance from the axis this much beyond what could
+#: count is left out (far above the round-off of ``sqrt`` against ``hypot``)
+SCREEN_M = 1e-9
 
 
 @njit(cache=True, inline="always")
@@ -62,8 +66,75 @@ def envelope(a, b, K):
     return a + d * s + 0.5 * K * s * (1.0 - s)
 
 
+@njit(cache=True, inline="always")
+def _second(buf, r, i):
+    """``|x[i−1] − 2 x[i] + x[i+1]|`` of row ``r`` of ``buf`` where points ``i − 1 … i + 1``
+    are all reachable (and ``i`` inside the seam), else 0: the curvature bound's input."""
+    n = buf.shape[1]
+    if i < 1 or i > n - 2:
+        return 0.0
+    if buf[ROW_DEFICIT, i - 1] != 0.0 or buf[ROW_DEFICIT, i] != 0.0:
+        return 0.0
+    if buf[ROW_DEFICIT, i + 1] != 0.0:
+        return 0.0
+    return abs(buf[r, i - 1] - 2.0 * buf[r, i] + buf[r, i + 1])
+
+
+@njit(cache=True, inline="always")
+def _cos_second(buf, beta0, i):
+    """`_second` of the elbow's ``cos β`` (``β`` = joint 3 + ``beta0``)."""
+    n = buf.shape[1]
+    if i < 1 or i > n - 2:
+        return 0.0
+    if buf[ROW_DEFICIT, i - 1] != 0.0 or buf[ROW_DEFICIT, i] != 0.0:
+        return 0.0
+    if buf[ROW_DEFICIT, i + 1] != 0.0:
+        return 0.0
+    r = ROW_Q + 2
+    a, b = math.cos(buf[r, i - 1] + beta0), math.cos(buf[r, i] + beta0)
+    return abs(a - 2.0 * b + math.cos(buf[r, i + 1] + beta0))
+
+
 @njit(cache=True, error_model="numpy")
-def segment_limits(buf, q_lo, q_hi, beta0, code, joint, amount, excess):
+def _screen(buf, q_lo, q_hi, beta0, wanted):
+    """``wanted (n − 1,)``: True for each segment that `segment_limits` must check exactly,
+    False where none of its bounds can come near a limit. In loops over the seam that
+    vectorise: per joint the slack ``min(hi − max(a, b), min(a, b) − lo) − K/8`` (the
+    envelope passes ``max(a, b)`` by at most K/8, `envelope`), with K from second
+    differences taken whether or not the neighbours are reachable (an upper bound of the
+    exact K, which is 0 there), and for the elbow ``1 − max(|cos β|) − K/8`` with the
+    branch-free `collision.fast_sincos` (within 4e-15 of libm). A segment is left out only
+    where every slack is positive, against tolerances of 1e-9 (`ANGLE_TOL`, `REACH_TOL`)
+    that dwarf the round-off of the bound. (The exact check takes only segments with both
+    ends fine, whose values are finite; a NaN at an unreachable neighbour drops out of the
+    larger second difference, as the exact check counts 0 there.)"""
+    n = buf.shape[1]
+    sd = np.empty(n)
+    row = np.empty(n)
+    sd[0] = 0.0
+    sd[n - 1] = 0.0
+    for i in range(n - 1):
+        wanted[i] = False
+    for j in range(7):
+        lo, hi = (q_lo[j], q_hi[j]) if j < 6 else (-1.0, 1.0)
+        if j < 6:
+            for i in range(n):
+                row[i] = buf[ROW_Q + j, i]
+        else:
+            for i in range(n):  # vectorises
+                row[i] = fast_sincos(buf[ROW_Q + 2, i] + beta0)[1]
+        for i in range(1, n - 1):
+            sd[i] = abs(row[i - 1] - 2.0 * row[i] + row[i + 1])
+        for i in range(n - 1):
+            a, b = row[i], row[i + 1]
+            big = a if a > b else b
+            small = b if a > b else a
+            k8 = CURVE * (sd[i] if sd[i] > sd[i + 1] else sd[i + 1]) / 8.0
+            wanted[i] |= not (min(hi - big, small - lo) - k8 > 0.0)  # NaN: wanted
+
+
+@njit(cache=True, error_model="numpy")
+def segment_limits(buf, q_lo, q_hi, beta0, code, joint, amount, excess, screen=True):
     """Joint limits and reach along every segment whose two ends are otherwise fine.
 
     ``buf`` holds the joints as `kernel.follow_joints` left them (unwrapped, shifted);
@@ -74,36 +145,32 @@ def segment_limits(buf, q_lo, q_hi, beta0, code, joint, amount, excess):
 
     The bound on a segment's curvature is `CURVE` × the larger of the second differences
     ``|x[i−1] − 2 x[i] + x[i+1]|`` at its two ends (0 at a point whose neighbours are not
-    all reachable), computed once per point: rows 0-5 the joints, row 6 ``cos β``. No array
-    views in the loops (their reference counting cost 7× the arithmetic).
+    all reachable): rows 0-5 the joints, ``cos β`` for the elbow. With ``screen`` only the
+    segments `_screen` keeps are checked, in order (one that could mark nothing is left
+    out, so the marks and sums are those of checking all, bit for bit: the tests check
+    both ways); the exact check of one segment computes what it needs itself.
     """
     n = buf.shape[1]
-    cb = np.empty(n)
-    for i in range(n):
-        cb[i] = math.cos(buf[ROW_Q + 2, i] + beta0)
-    sd = np.zeros((7, n))
-    for i in range(1, n - 1):
-        if buf[ROW_DEFICIT, i - 1] == 0.0 and buf[ROW_DEFICIT, i] == 0.0:
-            if buf[ROW_DEFICIT, i + 1] == 0.0:
-                for j in range(6):
-                    r = ROW_Q + j
-                    sd[j, i] = abs(buf[r, i - 1] - 2.0 * buf[r, i] + buf[r, i + 1])
-                sd[6, i] = abs(cb[i - 1] - 2.0 * cb[i] + cb[i + 1])
+    wanted = np.ones(max(n - 1, 0), dtype=np.bool_)
+    if screen and n > 1:
+        _screen(buf, q_lo, q_hi, beta0, wanted)
+    rq = ROW_Q + 2
     for i in range(n - 1):
-        if code[i] != OK or code[i + 1] != OK:
+        if not wanted[i] or code[i] != OK or code[i + 1] != OK:
             continue
-        K = CURVE * max(sd[6, i], sd[6, i + 1])
-        over = envelope(cb[i], cb[i + 1], K) - 1.0
-        under = -1.0 + envelope(-cb[i], -cb[i + 1], K)
+        ca, cb = math.cos(buf[rq, i] + beta0), math.cos(buf[rq, i + 1] + beta0)
+        K = CURVE * max(_cos_second(buf, beta0, i), _cos_second(buf, beta0, i + 1))
+        over = envelope(ca, cb, K) - 1.0
+        under = -1.0 + envelope(-ca, -cb, K)
         worst = max(over, under)
         if worst > REACH_TOL:
-            at = i if (cb[i] > cb[i + 1]) == (over >= under) else i + 1
+            at = i if (ca > cb) == (over >= under) else i + 1
             _mark(code, joint, amount, at, UNREACHABLE, -1, worst)
             excess[at] += worst
             continue
         for j in range(6):
             qa, qb = buf[ROW_Q + j, i], buf[ROW_Q + j, i + 1]
-            K = CURVE * max(sd[j, i], sd[j, i + 1])
+            K = CURVE * max(_second(buf, ROW_Q + j, i), _second(buf, ROW_Q + j, i + 1))
             hi = envelope(qa, qb, K) - q_hi[j]
             lo = q_lo[j] + envelope(-qa, -qb, K)
             worst = max(hi, lo)
@@ -161,35 +228,16 @@ def bend(kink, i, m):
 
 
 @njit(cache=True, error_model="numpy")
-def collide(buf, Rf, tf, inp, code, joint, amount, excess):
-    """`kernel.collide` at the points and along the segments between them, capsule by
-    capsule.
-
-    At every point otherwise fine, a clearance below ``inp.margin`` is a `COLLISION` as in
-    the kernel; along a segment between two such points, a capsule whose
-    `segment_clearance` falls below it is a `COLLISION` at the end where that capsule is
-    nearer (``amount`` the bound [m]). The capsules' ends are placed once for the whole seam
-    (`collision.capsules_at`); each capsule's clearance (`collision.capsule_clearance`) is
-    wanted only below the margin plus what its segments need (``need``): its search stops
-    there.
-    """
-    n = buf.shape[1]
-    k = inp.caps.shape[0]
-    ends, spheres, half, centre = collision.capsules_at(
-        buf[ROW_Q : ROW_Q + 6], Rf, tf, inp.box, inp.spheres, inp.origins, inp.tool,
-        inp.n_frames, inp.base, inp.caps,
-    )  # fmt: skip
-    br = spheres[0, 4:]
-    ok = np.empty(n, dtype=np.bool_)
-    for i in range(n):
-        ok[i] = code[i] == OK
-    first_mesh = collision.FIRST_OBSTACLE + inp.boxes.shape[0] + inp.cyls.shape[0]
-    # per capsule and segment i → i+1 (both ends fine): D and dev [m]; per capsule and
-    # point the clearance above the margin needed (0 elsewhere): in rows over the seam
-    rows = np.empty((4, k, n))  # one allocation (a placement of a coarse seam pays for each)
+def needs(ends, ok, margin, rows):
+    """Per capsule the clearance its segments need: into ``rows (4, k, n)`` per capsule and
+    segment ``i → i+1`` (both ends ``ok``) the largest move of its ends ``D`` [m] (row 0)
+    and the `bend` (row 1), per point the clearance above the margin its two segments need,
+    ``D + 2·bend`` (row 2, 0 elsewhere), the `kinks` (row 3); returns per capsule the
+    largest need plus ``margin``: the broad phase's cut (`collide`)."""
+    k, n = ends.shape[0], ends.shape[2]
     move, dev, need, kink = rows[0], rows[1], rows[2], rows[3]
     kinks(ends, ok, kink)
-    most = np.empty(k)  # per capsule the largest need plus the margin: the broad phase's cut
+    most = np.empty(k)
     sg = np.empty(n)
     for m in range(k):
         mv, dv, nd = move[m], dev[m], need[m]
@@ -212,7 +260,69 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
         top = 0.0
         for i in range(n):
             top = max(top, nd[i])
-        most[m] = top + inp.margin
+        most[m] = top + margin
+    return most
+
+
+@njit(cache=True, fastmath={"nnan", "nsz"})
+def need_bound(ends, ok, margin):
+    """An upper bound of `needs`' cut per capsule without its square roots: ``margin +
+    2·√3·s`` with ``s`` the largest coordinate step of the capsule's ends over the segments
+    whose ends are ``ok`` (a move ``D ≤ √3·s``, a second difference at most ``2·√3·s``, so
+    ``D + 2·bend ≤ 2·√3·s``), raised by 1e-9 relative for round-off."""
+    k, n = ends.shape[0], ends.shape[2]
+    cut = np.empty(k)
+    for m in range(k):
+        s = 0.0
+        for i in range(n - 1):  # vectorises (a maximum over values that are finite)
+            d = abs(ends[m, 0, i + 1] - ends[m, 0, i])
+            for r in range(1, 6):
+                d = max(d, abs(ends[m, r, i + 1] - ends[m, r, i]))
+            s = max(s, d if ok[i] & ok[i + 1] else 0.0)
+        cut[m] = margin + 2.0 * math.sqrt(3.0) * s * (1.0 + 1e-9) + 1e-12
+    return cut
+
+
+@njit(cache=True, error_model="numpy")
+def collide(buf, Rf, tf, inp, code, joint, amount, excess):
+    """`kernel.collide` at the points and along the segments between them, capsule by
+    capsule.
+
+    At every point otherwise fine, a clearance below ``inp.margin`` is a `COLLISION` as in
+    the kernel; along a segment between two such points, a capsule whose
+    `segment_clearance` falls below it is a `COLLISION` at the end where that capsule is
+    nearer (``amount`` the bound [m]). The capsules' ends are placed once for the whole seam
+    (`collision.capsules_at`); each capsule's clearance (`collision.capsule_clearance`) is
+    wanted only below the margin plus what its segments need (`needs`): its search stops
+    there. Without meshes the broad phase runs first at `need_bound`: where it finds no
+    target near, none is near at the needs either (a smaller cut), and the needs are not
+    computed.
+    """
+    n = buf.shape[1]
+    k = inp.caps.shape[0]
+    ends, spheres, half, centre = collision.capsules_at(
+        buf[ROW_Q : ROW_Q + 6], Rf, tf, inp.box, inp.spheres, inp.origins, inp.tool,
+        inp.n_frames, inp.base, inp.caps,
+    )  # fmt: skip
+    br = spheres[0, 4:]
+    ok = np.empty(n, dtype=np.bool_)
+    for i in range(n):
+        ok[i] = code[i] == OK
+    first_mesh = collision.FIRST_OBSTACLE + inp.boxes.shape[0] + inp.cyls.shape[0]
+    anything = spheres.shape[0] + 1
+    meshes = inp.meshes.shape[0] > 0
+    if not meshes:  # the broad phase at a bound of the needs first: no square roots
+        near = collision.near_targets(
+            ends, ok, inp.caps, Rf, tf, half, centre, inp.has_box, inp.boxes, inp.cyls,
+            spheres, need_bound(ends, ok, inp.margin),
+        )  # fmt: skip
+        if not near[:, anything].any():
+            return  # nothing is near even at the bound: nor at the needs themselves
+    # per capsule and segment i → i+1 (both ends fine): D and dev [m]; per capsule and
+    # point the clearance above the margin needed (0 elsewhere): in rows over the seam
+    rows = np.empty((4, k, n))  # one allocation (a placement of a coarse seam pays for each)
+    move, dev, need = rows[0], rows[1], rows[2]
+    most = needs(ends, ok, inp.margin, rows)
     near = collision.near_targets(
         ends, ok, inp.caps, Rf, tf, half, centre, inp.has_box, inp.boxes, inp.cyls,
         spheres, most,
@@ -220,8 +330,6 @@ def collide(buf, Rf, tf, inp, code, joint, amount, excess):
     # the capsules checked point by point: those near a target (or any, with meshes); a
     # capsule near none clears the margin at its points and along its segments (its need
     # covers them), so it can neither mark a point nor be the nearest where one is marked
-    anything = spheres.shape[0] + 1
-    meshes = inp.meshes.shape[0] > 0
     if not meshes and not near[:, anything].any():
         return
     clear = np.empty((k, n))
@@ -292,17 +400,31 @@ def _segment_axis_distance(a, b, height):
 
 
 @njit(cache=True)
-def seam_keepout(pts, radius, height):
+def seam_keepout(pts, radius, height, screen=True):
     """How much deeper [m] the straight segments between the placed seam points ``pts (n, 3)``
     (base frame) reach into the keep-out cylinder (``radius``, floor to ``height``) than the
     points themselves (0 where they do not): the cell check of `cell.keepout` along the
-    segments. (The floor needs none: a segment between two points above it stays above.)"""
+    segments. (The floor needs none: a segment between two points above it stays above.)
+
+    With ``screen`` the exact distances are taken only where they can count: a point's
+    where it lies within `SCREEN_M` of the radius or inside, a segment's where half its
+    length brings it that near the depth reached at the points (every point of a segment
+    lies within half its length of an end); bit for bit the same value (the tests check
+    both ways)."""
     n = pts.shape[0]
+    r = np.empty(n)  # per point its distance from the axis, then per segment its bound
+    for i in range(n):  # vectorises
+        r[i] = math.sqrt(pts[i, 0] * pts[i, 0] + pts[i, 1] * pts[i, 1])
     at_points = 0.0
     for i in range(n):
-        if 0.0 <= pts[i, 2] <= height:
+        if 0.0 <= pts[i, 2] <= height and (r[i] < radius + SCREEN_M or not screen):
             at_points = max(at_points, radius - math.hypot(pts[i, 0], pts[i, 1]))
+    for i in range(n - 1):  # vectorises
+        dx, dy = pts[i + 1, 0] - pts[i, 0], pts[i + 1, 1] - pts[i, 1]
+        r[i] = min(r[i], r[i + 1]) - 0.5 * math.sqrt(dx * dx + dy * dy)
+    reach = radius - at_points + SCREEN_M
     along = 0.0
     for i in range(n - 1):
-        along = max(along, radius - _segment_axis_distance(pts[i], pts[i + 1], height))
+        if r[i] <= reach or not screen:
+            along = max(along, radius - _segment_axis_distance(pts[i], pts[i + 1], height))
     return max(0.0, along - at_points)

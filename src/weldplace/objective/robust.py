@@ -21,7 +21,7 @@ import numpy as np
 from numba import prange
 
 from weldplace.cell.collision import fast_sincos
-from weldplace.cell.keepout import box_corners, cell_violation, hull_distance
+from weldplace.cell.keepout import box_corners, cell_violation, hull_nearest
 from weldplace.cell.meshcell import workpiece_mesh_violation
 from weldplace.cell.meshgrid import fixture_apart, mesh_intrusion, point_apart
 from weldplace.cell.obstacles import obstacle_intrusions
@@ -371,7 +371,9 @@ def _box_near_cell(R, tw, box, radius, height, dp, rot):
     """Whether the fixture box at ``(R, tw)`` may break the floor or keep-out anywhere in
     the tolerance box (`_near_cell`'s bound, with the farthest corner's ``|s|``; the box's
     horizontal distance to the axis over its whole height, a 1-Lipschitz lower bound of
-    `box_axis_distance`)."""
+    `box_axis_distance`), and the horizontal unit vector towards that distance's nearest
+    point (0 where the axis is inside): ``(near, ux, uy)``, the direction of
+    `cell_violation`'s bound at the vertices."""
     corners = box_corners(R, tw, box)
     zmin = np.inf
     flat = np.empty((8, 2))
@@ -379,7 +381,9 @@ def _box_near_cell(R, tw, box, radius, height, dp, rot):
         zmin = min(zmin, corners[c, 2])
         flat[c, 0], flat[c, 1] = corners[c, 0], corners[c, 1]
     move = _box_move(box, dp, rot)
-    return zmin < move or (zmin - move <= height and hull_distance(flat, 8) - move < radius)
+    d, x, y = hull_nearest(flat, 8)
+    u = 1.0 / d if d > 0.0 else 0.0  # towards the nearest point: the tightest bound there
+    return zmin < move or (zmin - move <= height and d - move < radius), x * u, y * u
 
 
 @njit(cache=True, inline="always")
@@ -404,7 +408,9 @@ def _vertex_cell(P, h, vertices, seam, box, has_box, radius, height, boxes, cyls
     than it can move within the box (`meshgrid.fixture_apart`) is not tested against the
     meshes' probe points at the vertices, which would find none in it, and a seam point
     that stays apart from every base mesh's box (`_near_meshes`) is not looked up in them:
-    the same value."""
+    the same value. Nor is the fixture's exact distance from the keep-out's axis taken at a
+    vertex where its corners' bound along the direction of the nearest point at the
+    placement (`_box_near_cell`) clears the radius (`cell_violation`'s ``u``)."""
     m, n, nv = P.shape[0], seam.shape[1], vertices.shape[0]
     out = np.zeros(m)
     deg = math.pi / 180.0
@@ -413,7 +419,7 @@ def _vertex_cell(P, h, vertices, seam, box, has_box, radius, height, boxes, cyls
     rot = (abs(h[3]) + abs(h[4]) + abs(h[5])) * deg
     for t in prange(m):
         R, tw = placement_rotation(P[t])
-        n_use, box_on = n, has_box
+        n_use, box_on, ux, uy = n, has_box, 0.0, 0.0
         box_meshes = has_box and meshes.shape[0] > 0
         if box_meshes:
             box_meshes = not fixture_apart(meshes, R, tw, box, _box_move(box, dp, rot))
@@ -423,7 +429,8 @@ def _vertex_cell(P, h, vertices, seam, box, has_box, radius, height, boxes, cyls
             keep = np.empty(n, np.bool_)
             n_use = _near_cell(R, tw, seam, radius, height, dp, rot, keep)
             idx = np.flatnonzero(keep)
-            box_on = has_box and _box_near_cell(R, tw, box, radius, height, dp, rot)
+            if has_box:
+                box_on, ux, uy = _box_near_cell(R, tw, box, radius, height, dp, rot)
             if n_use == 0 and not box_on:
                 continue  # nothing can reach the floor or keep-out: 0 at every vertex
         pts = np.empty((n_use, 3))
@@ -453,7 +460,7 @@ def _vertex_cell(P, h, vertices, seam, box, has_box, radius, height, boxes, cyls
                     pts[u, k] = (
                         R[k, 0] * seam[9, i] + R[k, 1] * seam[10, i] + R[k, 2] * seam[11, i] + tw[k]
                     )
-            c = cell_violation(R, tw, box, box_on, pts, radius, height)
+            c = cell_violation(R, tw, box, box_on, pts, radius, height, ux, uy)
             if intr.shape[0] > 0:
                 obstacle_intrusions(R, tw, box, has_box, pts, boxes, cyls, intr)
                 c += intr.sum()
