@@ -183,3 +183,32 @@ def test_the_compile_notice_speaks_only_when_numba_compiles(capsys):
     with compile_notice():
         assert twice(2.0) == 4.0  # compiled already
     assert capsys.readouterr().err == ""
+
+
+def test_noalias_reaches_the_compiled_arguments():
+    """``njit(noalias=True)`` (mapped in `weldplace.jitcache`) marks every pointer argument
+    ``noalias`` in the compiled function, and computes the same; without it, none is."""
+    import numpy as np
+
+    def add(a, b, out):
+        for i in range(out.shape[0]):
+            out[i] = a[i] + b[i]
+
+    marked, plain = jitcache.njit(noalias=True)(add), jitcache.njit(add)
+    a, b = np.arange(20.0), np.ones(20)
+    got = [np.zeros(20), np.zeros(20)]
+    marked(a, b, got[0])
+    plain(a, b, got[1])
+    np.testing.assert_array_equal(got[0], a + 1.0)
+    np.testing.assert_array_equal(got[1], a + 1.0)
+
+    def header(fn):  # the compiled function's own definition (not its wrappers)
+        (ir,) = fn.inspect_llvm().values()
+        lines = [s for s in ir.splitlines() if s.startswith("define") and "3add" in s]
+        return next(s for s in lines if "cpython" not in s and "cfunc" not in s)
+
+    # the return and exception pointers are noalias in both; the arrays' only when marked
+    assert header(marked).count("noalias") >= header(plain).count("noalias") + 3
+    from weldplace.objective.kernel import solve_points
+
+    assert solve_points.targetoptions.get("noalias") is True

@@ -26,8 +26,9 @@ import time
 from pathlib import Path
 
 from numba import njit
-from numba.core import caching
+from numba.core import caching, cpu
 from numba.core import event as numba_event
+from numba.core.options import TargetOptions
 
 __all__ = ["compile_watch", "dependencies", "njit", "source_key"]
 
@@ -150,6 +151,15 @@ def _install() -> None:
 
 
 _install()
+
+# ``njit(noalias=True)``: numba's compiler has the flag (every pointer argument ``noalias``)
+# but no decorator option for it; this maps one. A function so marked promises that no two
+# of its array arguments share memory that it writes. Its loops then vectorise without the
+# runtime overlap checks LLVM otherwise emits between every pair of rows read and written,
+# which cost about 2.3 µs a call of `objective.kernel.solve_points` here, more than the
+# arithmetic at a coarse seam's 16 points (docs/speed.md).
+if not isinstance(getattr(cpu.CPUTargetOptions, "noalias", None), TargetOptions.Mapping):
+    cpu.CPUTargetOptions.noalias = TargetOptions.Mapping("noalias")
 
 
 def is_keyed(dispatcher) -> bool:

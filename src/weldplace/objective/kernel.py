@@ -158,7 +158,7 @@ def tcp_deflection(axes, arms, F, tx, ty, tz, torque, inv_k):
     return feed, lat, plunge, norm, math.sqrt(phx * phx + phy * phy)
 
 
-@njit(cache=True, fastmath={"contract"}, error_model="numpy")
+@njit(cache=True, fastmath={"contract"}, error_model="numpy", noalias=True)
 def solve_points(Rw, tw, inp, cfg, out, dfl=True):
     """IK in configuration ``cfg`` and the indices at every seam point of one placement.
 
@@ -166,6 +166,7 @@ def solve_points(Rw, tw, inp, cfg, out, dfl=True):
     ``out (N_ROWS, n)`` (rows: `ROWS`; the `DEV_ROWS` only with ``dfl``: a runtime flag, not
     a literal, whose two compiled copies took a fifth of the kernel's compile time).
     Unreachable points get a positive reach deficit ``|cos β| − 1`` and meaningless values.
+    ``out`` shares no memory with the inputs (``noalias``: `weldplace.jitcache`).
     """
     S = inp.seam
     n = S.shape[1]
