@@ -137,20 +137,7 @@ def _allowance(P, q, pts, h, alpha, a, d, offset, base, lo, hi, scale, keep, wri
             for i in range(n):
                 Fr[e, i] = v
         for j in range(6):
-            cj, sj, aj, dj = cal[j], sal[j], a[j], d[j]
-            for i in range(n):  # the frames, point by point in each row (vectorises)
-                ct, st = cq[j, i], sq[j, i]
-                # T · A_j with A_j = Rx(α) Tx(a) Rz(θ) Tz(d) (Eq. 1), column by column; rows
-                # 0-2 only (row r of the product takes row r of T; the last stays 0 0 0 1)
-                for r in range(3):
-                    t0, t1 = Fr[4 * r, i], Fr[4 * r + 1, i]
-                    t2, t3 = Fr[4 * r + 2, i], Fr[4 * r + 3, i]
-                    Fr[4 * r, i] = t0 * ct + t1 * st * cj + t2 * st * sj
-                    Fr[4 * r + 1, i] = -t0 * st + t1 * ct * cj + t2 * ct * sj
-                    u2 = -t1 * sj + t2 * cj
-                    u3 = t0 * aj - t1 * sj * dj + t2 * cj * dj + t3
-                    Fr[4 * r + 2, i], Fr[4 * r + 3, i] = u2, u3
-                    ZO[j, r, i], ZO[j, 3 + r, i] = u2, u3
+            _frame_step(Fr, ZO[j], cq[j], sq[j], cal[j], sal[j], a[j], d[j])
         if wrist:
             _wrist_solve(ZO, P[t], axes * deg, h, acc)
         else:
@@ -168,6 +155,26 @@ def _allowance(P, q, pts, h, alpha, a, d, offset, base, lo, hi, scale, keep, wri
                     excess[t] += short
             points[t] += hit
     return out, points, excess
+
+
+@njit(cache=True, noalias=True)
+def _frame_step(Fr, zo, cq, sq, cj, sj, aj, dj):
+    """One joint of `_allowance`'s frames, point by point in each row (vectorises): ``Fr
+    (12, n)`` ← ``T · A_j`` with ``A_j = Rx(α) Tx(a) Rz(θ) Tz(d)`` (Eq. 1), column by
+    column, rows 0-2 only (row r of the product takes row r of T; the last stays 0 0 0 1);
+    the joint's axis and origin into ``zo (6, n)``. ``cq``, ``sq (n,)``: ``cos θ``, ``sin
+    θ``. No two arguments share memory (``noalias``, `weldplace.jitcache`)."""
+    for i in range(Fr.shape[1]):
+        ct, st = cq[i], sq[i]
+        for r in range(3):
+            t0, t1 = Fr[4 * r, i], Fr[4 * r + 1, i]
+            t2, t3 = Fr[4 * r + 2, i], Fr[4 * r + 3, i]
+            Fr[4 * r, i] = t0 * ct + t1 * st * cj + t2 * st * sj
+            Fr[4 * r + 1, i] = -t0 * st + t1 * ct * cj + t2 * ct * sj
+            u2 = -t1 * sj + t2 * cj
+            u3 = t0 * aj - t1 * sj * dj + t2 * cj * dj + t3
+            Fr[4 * r + 2, i], Fr[4 * r + 3, i] = u2, u3
+            zo[r, i], zo[3 + r, i] = u2, u3
 
 
 @njit(cache=True)
