@@ -90,7 +90,8 @@ def dependencies(root: Path = PACKAGE) -> list[Path]:
         if _MARK in text and "njit" in text:
             files.add(path)
             files |= _imports(root, text)
-    files.discard(root / "jitcache.py")  # its own text compiles into nothing
+    files.discard(root / "jitcache.py")  # its text compiles into nothing (the noalias
+    # mapping below only passes the option on: a change to what it maps needs the cache cleared)
     return sorted(files)
 
 
@@ -152,9 +153,11 @@ def _install() -> None:
 
 _install()
 
-# ``njit(noalias=True)``: numba's compiler has the flag (every pointer argument ``noalias``)
-# but no decorator option for it; this maps one. A function so marked promises that no two
-# of its array arguments share memory that it writes. Its loops then vectorise without the
+# ``njit(noalias=True)``: numba's compiler has the flag (every pointer argument ``noalias``
+# and ``captures(none)``) but no decorator option for it; this maps one. A function so
+# marked promises that no two of its array arguments share memory that it writes, and it
+# neither returns nor stores an argument; never with ``parallel=True`` (the flag would
+# override numba's own alias analysis of the parallel loops). Its loops then vectorise without the
 # runtime overlap checks LLVM otherwise emits between every pair of rows read and written,
 # which cost about 2.3 µs a call of `objective.kernel.solve_points` here, more than the
 # arithmetic at a coarse seam's 16 points (docs/speed.md).

@@ -10,12 +10,14 @@ import pytest
 
 from weldplace.objective import between, between_reference, layout
 from weldplace.objective.best_known import best_known_table
+from weldplace.objective.between import CURVE
 from weldplace.objective.codes import Failure
 from weldplace.objective.problem import Problem
 from weldplace.objective.reference import reference_evaluate
 from weldplace.robot.model import load_robot
 from weldplace.seams import builtin
 from weldplace.seams.suite import SUITE
+from weldplace.tolerances import ANGLE_TOL
 
 #: the default optimum without the check between the points (result.json precision): q2
 #: at 89.998° of its 90° limit at point 1, where q2 moves 6° a step (the elbow folded)
@@ -158,8 +160,9 @@ def test_a_joint_peaking_between_points():
 
 def _limit_buffers(rng, trials, n):
     """Joint paths that graze their limits between points, elbows near full stretch,
-    unreachable points (some not finite) and points failing already: ``(buf, code)`` per
-    trial, as `kernel.follow_joints` leaves them."""
+    unreachable points (some not finite) and points failing already, as
+    `kernel.follow_joints` leaves them: ``(buf, code)`` per trial and the limits' and
+    elbow's arguments of `between.segment_limits`."""
     r = robot()
     lo, hi = r.qlim[:, 0], r.qlim[:, 1]
     psi = np.arctan2(-r.d[3], r.a[3])
@@ -191,7 +194,9 @@ def _limit_buffers(rng, trials, n):
 def test_the_screen_leaves_out_only_segments_that_mark_nothing():
     """`between.segment_limits` with its screen and without: the same codes, joints,
     amounts and excess, bit for bit, on paths that graze the limits and the reach between
-    points (most of them marked); with the screen most segments are left out."""
+    points (most of them marked), on flat segments whose envelope tops each joint's limit
+    by the tolerance plus −1e-9 … 1e-8 rad, and on elbows passing through full stretch
+    between points; at joints far from every limit the screen keeps no segment."""
     rng = np.random.default_rng(7)
     bufs, codes, args = _limit_buffers(rng, 600, 40)
     marked = 0
@@ -206,8 +211,35 @@ def test_the_screen_leaves_out_only_segments_that_mark_nothing():
             np.testing.assert_array_equal(a, b)
         marked += int((got[0][0] != code0).any())
     assert marked > 300  # the limits are met between points in most trials
+    _lo, hi, beta0 = args
+    tight, hits = 0, 0
+    for j in range(7):  # a flat segment 1 → 2 between neighbours 3δ lower: K = CURVE · 3δ
+        for eps in np.linspace(-1e-9, 1e-8, 23):
+            delta = 10.0 ** rng.uniform(-5, -2)
+            buf = np.zeros((layout.N_ROWS, 4))
+            path = np.array([-3.0, 0.0, 0.0, -3.0]) * delta
+            top = CURVE * 3.0 * delta / 8.0  # the envelope's rise over the segment
+            if j < 6:  # joint j's envelope tops its limit by the tolerance plus eps
+                buf[layout.ROW_Q + j] = hi[j] - top + ANGLE_TOL + eps + path
+            else:  # the elbow through full stretch (β through 0 or π): cos β's envelope
+                # passes ±1 by about δ²/3 between points where it stays inside
+                d = 10.0 ** rng.uniform(-5.5, -4.0)
+                buf[layout.ROW_Q + 2] = (
+                    rng.choice([0.0, np.pi]) + np.array([-2, -0.5, 0.5, 2]) * d - beta0
+                )
+            got = []
+            for screen in (False, True):
+                code, joint = np.zeros(4, np.int8), np.full(4, -1, np.int16)
+                amount, excess = np.zeros(4), np.zeros(4)
+                between.segment_limits(buf, *args, code, joint, amount, excess, screen)
+                got.append((code, joint, amount, excess))
+            for a, b in zip(*got, strict=True):
+                np.testing.assert_array_equal(a, b)
+            tight += 1
+            hits += int(got[0][0].any())
+    assert 0.2 * tight < hits < tight  # both sides of the edge
     wanted = np.ones(39, bool)
-    between._screen(np.zeros_like(bufs[0]), *args, wanted)  # every joint at 0, the elbow at −beta0
+    between._screen(np.zeros_like(bufs[0]), *args, wanted)  # every joint at 0, β = beta0
     assert not wanted.any()
 
 
@@ -258,10 +290,11 @@ def test_the_keep_out_screen_changes_no_depth():
             start = rng.uniform(-1.5, 1.5, 3) * [1, 1, 0.8] + [0, 0, 0.7]
             steps = rng.normal(0, 10.0 ** rng.uniform(-3, -0.5), (n, 3))
             pts = start + np.cumsum(steps, axis=0)
-        else:  # a chord past the axis, its points just outside the radius
+        else:  # a chord past or through the axis, its ends outside the radius
+            n = int(rng.integers(2, 6)) if rng.random() < 0.5 else n
             a, b = rng.uniform(0, 2 * np.pi, 2)
             way = np.array([[np.cos(a), np.sin(a)], [np.cos(b), np.sin(b)]])
-            ends = radius * rng.uniform(1.0, 1.3, (2, 1)) * way
+            ends = radius * rng.uniform(1.0, 5.0 if rng.random() < 0.5 else 1.3, (2, 1)) * way
             t = np.linspace(0, 1, n)
             z = rng.uniform(-0.2, height + 0.2, 2)
             pts = np.column_stack(

@@ -66,35 +66,6 @@ def envelope(a, b, K):
     return a + d * s + 0.5 * K * s * (1.0 - s)
 
 
-@njit(cache=True, inline="always")
-def _second(buf, r, i):
-    """``|x[i−1] − 2 x[i] + x[i+1]|`` of row ``r`` of ``buf`` where points ``i − 1 … i + 1``
-    are all reachable (and ``i`` inside the seam), else 0: the curvature bound's input."""
-    n = buf.shape[1]
-    if i < 1 or i > n - 2:
-        return 0.0
-    if buf[ROW_DEFICIT, i - 1] != 0.0 or buf[ROW_DEFICIT, i] != 0.0:
-        return 0.0
-    if buf[ROW_DEFICIT, i + 1] != 0.0:
-        return 0.0
-    return abs(buf[r, i - 1] - 2.0 * buf[r, i] + buf[r, i + 1])
-
-
-@njit(cache=True, inline="always")
-def _cos_second(buf, beta0, i):
-    """`_second` of the elbow's ``cos β`` (``β`` = joint 3 + ``beta0``)."""
-    n = buf.shape[1]
-    if i < 1 or i > n - 2:
-        return 0.0
-    if buf[ROW_DEFICIT, i - 1] != 0.0 or buf[ROW_DEFICIT, i] != 0.0:
-        return 0.0
-    if buf[ROW_DEFICIT, i + 1] != 0.0:
-        return 0.0
-    r = ROW_Q + 2
-    a, b = math.cos(buf[r, i - 1] + beta0), math.cos(buf[r, i] + beta0)
-    return abs(a - 2.0 * b + math.cos(buf[r, i + 1] + beta0))
-
-
 @njit(cache=True, error_model="numpy")
 def _screen(buf, q_lo, q_hi, beta0, wanted):
     """``wanted (n − 1,)``: True for each segment that `segment_limits` must check exactly,
@@ -103,11 +74,11 @@ def _screen(buf, q_lo, q_hi, beta0, wanted):
     envelope passes ``max(a, b)`` by at most K/8, `envelope`), with K from second
     differences taken whether or not the neighbours are reachable (an upper bound of the
     exact K, which is 0 there), and for the elbow ``1 − max(|cos β|) − K/8`` with the
-    branch-free `collision.fast_sincos` (within 4e-15 of libm). A segment is left out only
+    branch-free `collision.fast_sincos`. A segment is left out only
     where every slack is positive, against tolerances of 1e-9 (`ANGLE_TOL`, `REACH_TOL`)
-    that dwarf the round-off of the bound. (The exact check takes only segments with both
-    ends fine, whose values are finite; a NaN at an unreachable neighbour drops out of the
-    larger second difference, as the exact check counts 0 there.)"""
+    that dwarf the round-off of the bound (`fast_sincos` is within 2e-15 of libm up to 20
+    rad). A NaN at an unreachable neighbour drops out of the larger second difference, as
+    the exact check counts 0 there; a NaN at a segment's end marks nothing either way."""
     n = buf.shape[1]
     sd = np.empty(n)
     row = np.empty(n)
@@ -145,32 +116,53 @@ def segment_limits(buf, q_lo, q_hi, beta0, code, joint, amount, excess, screen=T
 
     The bound on a segment's curvature is `CURVE` × the larger of the second differences
     ``|x[i−1] − 2 x[i] + x[i+1]|`` at its two ends (0 at a point whose neighbours are not
-    all reachable): rows 0-5 the joints, ``cos β`` for the elbow. With ``screen`` only the
-    segments `_screen` keeps are checked, in order (one that could mark nothing is left
-    out, so the marks and sums are those of checking all, bit for bit: the tests check
-    both ways); the exact check of one segment computes what it needs itself.
+    all reachable), computed once per point: rows 0-5 the joints, row 6 ``cos β``. No array
+    views in the loops (their reference counting cost 7× the arithmetic). With ``screen``
+    only the segments `_screen` keeps are checked, in order, and ``cos β`` and the second
+    differences are computed only at the points they touch: a segment left out could mark
+    nothing, so the marks and sums are those of checking all, bit for bit (the tests check
+    both ways).
     """
     n = buf.shape[1]
     wanted = np.ones(max(n - 1, 0), dtype=np.bool_)
     if screen and n > 1:
         _screen(buf, q_lo, q_hi, beta0, wanted)
-    rq = ROW_Q + 2
+        if not wanted.any():
+            return  # nothing comes near a limit (the common case)
+    touched = np.zeros(n, dtype=np.bool_)  # cos β at i − 1 … i + 2 of a segment i kept
+    for i in range(n - 1):
+        if wanted[i]:
+            for k in range(max(i - 1, 0), min(i + 3, n)):
+                touched[k] = True
+    cb = np.zeros(n)
+    for i in range(n):
+        if touched[i]:
+            cb[i] = math.cos(buf[ROW_Q + 2, i] + beta0)
+    sd = np.zeros((7, n))
+    for i in range(1, n - 1):
+        if not (touched[i - 1] and touched[i] and touched[i + 1]):  # no segment kept
+            continue
+        if buf[ROW_DEFICIT, i - 1] == 0.0 and buf[ROW_DEFICIT, i] == 0.0:
+            if buf[ROW_DEFICIT, i + 1] == 0.0:
+                for j in range(6):
+                    r = ROW_Q + j
+                    sd[j, i] = abs(buf[r, i - 1] - 2.0 * buf[r, i] + buf[r, i + 1])
+                sd[6, i] = abs(cb[i - 1] - 2.0 * cb[i] + cb[i + 1])
     for i in range(n - 1):
         if not wanted[i] or code[i] != OK or code[i + 1] != OK:
             continue
-        ca, cb = math.cos(buf[rq, i] + beta0), math.cos(buf[rq, i + 1] + beta0)
-        K = CURVE * max(_cos_second(buf, beta0, i), _cos_second(buf, beta0, i + 1))
-        over = envelope(ca, cb, K) - 1.0
-        under = -1.0 + envelope(-ca, -cb, K)
+        K = CURVE * max(sd[6, i], sd[6, i + 1])
+        over = envelope(cb[i], cb[i + 1], K) - 1.0
+        under = -1.0 + envelope(-cb[i], -cb[i + 1], K)
         worst = max(over, under)
         if worst > REACH_TOL:
-            at = i if (ca > cb) == (over >= under) else i + 1
+            at = i if (cb[i] > cb[i + 1]) == (over >= under) else i + 1
             _mark(code, joint, amount, at, UNREACHABLE, -1, worst)
             excess[at] += worst
             continue
         for j in range(6):
             qa, qb = buf[ROW_Q + j, i], buf[ROW_Q + j, i + 1]
-            K = CURVE * max(_second(buf, ROW_Q + j, i), _second(buf, ROW_Q + j, i + 1))
+            K = CURVE * max(sd[j, i], sd[j, i + 1])
             hi = envelope(qa, qb, K) - q_hi[j]
             lo = q_lo[j] + envelope(-qa, -qb, K)
             worst = max(hi, lo)
@@ -267,19 +259,19 @@ def needs(ends, ok, margin, rows):
 @njit(cache=True, fastmath={"nnan", "nsz"})
 def need_bound(ends, ok, margin):
     """An upper bound of `needs`' cut per capsule without its square roots: ``margin +
-    2·√3·s`` with ``s`` the largest coordinate step of the capsule's ends over the segments
-    whose ends are ``ok`` (a move ``D ≤ √3·s``, a second difference at most ``2·√3·s``, so
-    ``D + 2·bend ≤ 2·√3·s``), raised by 1e-9 relative for round-off."""
+    √3·(1 + CURVE/2)·s`` with ``s`` the largest coordinate step of the capsule's ends over
+    the segments whose ends are ``ok`` (a move ``D ≤ √3·s``, a second difference at most
+    ``2·√3·s``, a `bend` at most ``CURVE·√3·s/4``), raised by 1e-9 relative for round-off."""
     k, n = ends.shape[0], ends.shape[2]
     cut = np.empty(k)
     for m in range(k):
         s = 0.0
-        for i in range(n - 1):  # vectorises (a maximum over values that are finite)
+        for i in range(n - 1):  # vectorises (``nnan``: a step not ok is 0 before the max)
             d = abs(ends[m, 0, i + 1] - ends[m, 0, i])
             for r in range(1, 6):
                 d = max(d, abs(ends[m, r, i + 1] - ends[m, r, i]))
             s = max(s, d if ok[i] & ok[i + 1] else 0.0)
-        cut[m] = margin + 2.0 * math.sqrt(3.0) * s * (1.0 + 1e-9) + 1e-12
+        cut[m] = margin + math.sqrt(3.0) * (1.0 + 0.5 * CURVE) * s * (1.0 + 1e-9) + 1e-12
     return cut
 
 
